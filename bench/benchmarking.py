@@ -1,0 +1,123 @@
+"""Benchmark fixtures and the ratio report: speed as ratios against a baseline measured in the same run.
+
+`python -m bench.benchmarking RESULTS.json` reads pytest-benchmark's JSON and prints each control
+period's median time over the baseline's (10 plain stepSimulation calls of an identical world), with
+PASS or FAIL against the bound. It exits 0 either way: shared machines are noisy, CI is not failed on it.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+from bench.physics import PHYSICS_RATE_HZ
+from bench.robot import load_robot
+from bench.runner import _EpisodeLoop
+from bench.scenario import LoadedScenario, Scenario
+from bench.sensors.torque import TORQUE_PROFILES
+from bench.world import World
+
+BOUNDS = {"position": 3.0, "admittance": 3.0}
+BASELINE = "test_plain_step_baseline"
+PERIOD_TEST = "test_control_period"
+BENCH_DURATION_S = 300.0
+
+
+def bench_scenario(robot_name: str = "jaco2dof") -> LoadedScenario:
+    """Pushes left and right at the tip, back to back, so that a push acts in every period."""
+    pushes = [
+        {"start": 2.0 * i, "duration": 2.0, "peak": 30.0, "location": 0.41, "direction": "left" if i % 2 else "right"}
+        for i in range(int(BENCH_DURATION_S / 2.0))
+    ]
+    spec = Scenario.model_validate({"name": "benchmark", "duration": BENCH_DURATION_S, "pushes": pushes})
+    robot = load_robot(robot_name)
+    return LoadedScenario(spec, Path("<benchmark>"), "benchmark", robot, TORQUE_PROFILES["jaco"])
+
+
+class ControlPeriodBench:
+    """One control period of the real episode loop per call (a fresh loop when one runs out)."""
+
+    def __init__(self, controller: str):
+        from bench import controllers
+
+        self.scenario = bench_scenario()
+        self.controller_name = controller
+        self._controllers = controllers
+        self._new_loop()
+
+    def _new_loop(self) -> None:
+        controller = self._controllers.make(
+            self.controller_name, self.scenario.robot, None, self.scenario.sensor_profiles
+        )
+        self.loop = _EpisodeLoop(self.scenario, controller, seed=0, gui=False)
+        self.k = 0
+
+    def period(self) -> None:
+        if self.k == self.loop.n_samples:
+            self.loop.close()
+            self._new_loop()
+        self.loop._tick(self.k)
+        self.k += 1
+
+    def __enter__(self) -> ControlPeriodBench:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.loop.close()
+
+
+class PlainStepBench:
+    """The baseline: an identical world (the same robot, its position motors holding the initial pose),
+    stepped by 10 plain stepSimulation calls per period: no pushes, sensing, controller or recording."""
+
+    def __init__(self, robot_name: str = "jaco2dof"):
+        self.world = World(load_robot(robot_name))
+        self.steps = round(PHYSICS_RATE_HZ / 100.0)
+
+    def period(self) -> None:
+        step = self.world.physics.step
+        for _ in range(self.steps):
+            step()
+
+    def __enter__(self) -> PlainStepBench:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.world.close()
+
+
+def ratio_report(results: dict) -> tuple[str, bool]:
+    """Lines `name: median us, ratio x (bound b) PASS|FAIL`, and whether every ratio is in bounds."""
+    medians = {b["name"]: b["stats"]["median"] for b in results["benchmarks"]}
+    base = medians.get(BASELINE)
+    if base is None:
+        return (f"no baseline ({BASELINE}) in the results", False)
+    lines = [f"baseline {BASELINE}: {base * 1e6:.1f} us (10 plain stepSimulation calls)"]
+    ok = True
+    for name, median in medians.items():
+        if name == BASELINE:
+            continue
+        controller = name.split("[", 1)[1].rstrip("]") if "[" in name else name
+        bound = BOUNDS.get(controller)
+        ratio = median / base
+        verdict = "" if bound is None else ("PASS" if ratio <= bound else "FAIL")
+        ok = ok and verdict != "FAIL"
+        bound_text = "" if bound is None else f" (bound {bound:g})"
+        lines.append(f"{name}: {median * 1e6:.1f} us, ratio {ratio:.2f}x{bound_text} {verdict}".rstrip())
+    return "\n".join(lines), ok
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = sys.argv[1:] if argv is None else argv
+    if len(args) != 1:
+        print("usage: python -m bench.benchmarking BENCHMARK.json", file=sys.stderr)
+        return 2
+    text, ok = ratio_report(json.loads(Path(args[0]).read_text()))
+    print(text)
+    print("speed: all ratios within their bounds" if ok else "speed: some ratio over its bound (not failing CI)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,164 @@
+"""The `touchbench` command: thin argument parsing over the library (run, validate, list, schema).
+
+Exit codes: 0 every run ok or skipped; 1 some run failed, diverged or crashed (results still written);
+2 invalid input or usage (nothing run).
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import sys
+from pathlib import Path
+
+from bench import __version__, controllers
+from bench.metrics import PushWindow
+from bench.robot import SCENARIOS_DIR, available_robots
+from bench.scenario import LoadedScenario, find_scenario_files, load_scenarios, schema_json
+from bench.sensors.torque import TORQUE_PROFILES
+from bench.yamlio import InputError
+
+EXIT_OK, EXIT_RUN_FAILED, EXIT_INVALID = 0, 1, 2
+BAD_STATUSES = {"failed", "diverged", "crashed"}
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # usage errors exit 2 with the usage line, as argparse does
+        self.print_usage(sys.stderr)
+        self.exit(EXIT_INVALID, f"{self.prog}: error: {message}\n")
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="touchbench", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"touchbench {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    run = sub.add_parser("run", help="run scenarios with controllers, print the comparison, write results")
+    run.add_argument("paths", nargs="+", type=Path, help="scenario files or directories")
+    run.add_argument("--controllers", help=f"comma-separated names (default: all: {','.join(controllers.names())})")
+    run.add_argument("--out", type=Path, help="results directory (default: results/<UTC time>)")
+    run.add_argument("--seed", type=int, help="override every scenario's seed")
+    run.add_argument("--gui", action="store_true", help="watch in PyBullet's window (slow; one at a time)")
+
+    validate = sub.add_parser("validate", help="check scenario files; exit 0 if all are valid, else 2")
+    validate.add_argument("paths", nargs="+", type=Path)
+
+    sub.add_parser("list", help="robots, controllers, sensor profiles, scenarios, metrics")
+    sub.add_parser("schema", help="print the JSON Schema of scenario files")
+    return parser
+
+
+def _load(paths: list[Path]) -> list[LoadedScenario]:
+    try:
+        return load_scenarios(paths)
+    except InputError as exc:
+        print(str(exc), file=sys.stderr)
+        print(f"touchbench: {len(exc.problems)} problem(s); nothing was run", file=sys.stderr)
+        raise SystemExit(EXIT_INVALID) from None
+
+
+def _controller_names(arg: str | None) -> list[str]:
+    if not arg:
+        return controllers.names()
+    names = [n.strip() for n in arg.split(",") if n.strip()]
+    for name in names:
+        try:
+            controllers.get(name)
+        except KeyError as exc:
+            print(f"touchbench: --controllers: {exc.args[0]}", file=sys.stderr)
+            raise SystemExit(EXIT_INVALID) from None
+    return names
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from bench.report import comparison_table
+    from bench.results import ResultsWriter
+    from bench.runner import run_episode
+
+    if args.seed is not None and args.seed < 0:
+        print("touchbench: --seed must be >= 0", file=sys.stderr)
+        return EXIT_INVALID
+    names = _controller_names(args.controllers)
+    scenarios = _load(args.paths)
+    out = args.out or Path("results") / dt.datetime.now(dt.timezone.utc).strftime("%Y%m%d-%H%M%S")
+    writer = ResultsWriter(out)
+    jobs = [(s, c) for s in scenarios for c in names]
+    progress = _progress(len(jobs))
+    for scenario, name in jobs:
+        result = run_episode(scenario, name, seed=args.seed, gui=args.gui)
+        writer.add(result, scenario)
+        progress(f"{scenario.name} / {name}: {result.status}")
+    print(comparison_table(writer.runs, names))
+    bad = [r for r in writer.runs if r["status"] in BAD_STATUSES]
+    for run in bad:
+        print(f"touchbench: {run['scenario']} / {run['controller']}: {run['status']}: {run['error']}", file=sys.stderr)
+    print(f"results: {out}", file=sys.stderr)
+    return EXIT_RUN_FAILED if bad else EXIT_OK
+
+
+def _progress(total: int):
+    """A progress bar on a terminal (stderr), none otherwise."""
+    if not sys.stderr.isatty():
+        return lambda message: None
+    from tqdm import tqdm
+
+    bar = tqdm(total=total, file=sys.stderr, unit="run", leave=False)
+
+    def update(message: str) -> None:
+        bar.set_postfix_str(message, refresh=False)
+        bar.update(1)
+        if bar.n >= total:
+            bar.close()
+
+    return update
+
+
+def cmd_validate(args: argparse.Namespace) -> int:
+    scenarios = _load(args.paths)
+    for scenario in scenarios:
+        print(f"{scenario.path}: ok ({scenario.name}, {len(scenario.spec.pushes)} push(es))")
+    return EXIT_OK
+
+
+def cmd_list(args: argparse.Namespace) -> int:
+    print("robots:", ", ".join(available_robots()))
+    for name in controllers.names():
+        cls = controllers.get(name)
+        observes = ", ".join(sorted(cls.observations))
+        print(f"controller {name}: {cls.command_kind} at {cls.rate_hz:g} Hz, observes {observes}")
+    print("torque sensor profiles:", ", ".join(TORQUE_PROFILES))
+    files, _ = find_scenario_files([SCENARIOS_DIR])
+    print("scenarios:")
+    for file in files:
+        print(f"  {file.relative_to(SCENARIOS_DIR.parent)}")
+    print("metrics per push:", ", ".join(_push_metric_names()))
+    print("metrics per run: false_motion_deg, wall_time_s, real_time_factor")
+    return EXIT_OK
+
+
+def _push_metric_names() -> list[str]:
+    import numpy as np
+
+    from bench.metrics import push_metrics
+    from bench.runner import trace_columns
+    from bench.trace import Trace
+
+    empty = Trace({name: np.zeros(1) for name in trace_columns(2, 1, ())})
+    return list(push_metrics(empty, PushWindow(0, 0.0, 1.0)))
+
+
+def cmd_schema(args: argparse.Namespace) -> int:
+    print(schema_json())
+    return EXIT_OK
+
+
+COMMANDS = {"run": cmd_run, "validate": cmd_validate, "list": cmd_list, "schema": cmd_schema}
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    return COMMANDS[args.command](args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,74 @@
+"""Controller registry: built-in families plus third-party ones from the `touchbench.controllers`
+entry-point group (`name = "package.module:ControllerClass"`)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from importlib.metadata import entry_points
+from typing import Any
+
+from pydantic import BaseModel
+
+from bench.controllers.admittance import AdmittanceController
+from bench.controllers.base import Command, Controller, ControllerParams, Observation
+from bench.controllers.position import PositionController
+from bench.robot import RobotDescriptor
+
+ENTRY_POINT_GROUP = "touchbench.controllers"
+
+_REGISTRY: dict[str, type[Controller]] = {}
+
+
+def register(cls: type[Controller]) -> type[Controller]:
+    """Add a controller class under its `name` (usable as a decorator)."""
+    if not (isinstance(cls, type) and issubclass(cls, Controller)):
+        raise TypeError(f"{cls!r} is not a touchbench Controller subclass")
+    existing = _REGISTRY.get(cls.name)
+    if existing is not None and existing is not cls:
+        raise ValueError(f"controller name {cls.name!r} is already registered by {existing.__module__}")
+    _REGISTRY[cls.name] = cls
+    return cls
+
+
+for _builtin in (PositionController, AdmittanceController):
+    register(_builtin)
+
+_entry_points_loaded = False
+
+
+def _load_entry_points() -> None:
+    global _entry_points_loaded
+    if _entry_points_loaded:
+        return
+    _entry_points_loaded = True
+    for ep in entry_points(group=ENTRY_POINT_GROUP):
+        register(ep.load())
+
+
+def names() -> list[str]:
+    """Registered controller names, built-ins first in their order, then plugins sorted."""
+    _load_entry_points()
+    return list(_REGISTRY)
+
+
+def get(name: str) -> type[Controller]:
+    _load_entry_points()
+    try:
+        return _REGISTRY[name]
+    except KeyError:
+        raise KeyError(f"unknown controller {name!r} (accepted: {', '.join(_REGISTRY)})") from None
+
+
+def make(
+    name: str,
+    robot: RobotDescriptor,
+    overrides: Mapping[str, Any] | None = None,
+    sensor_profiles: Mapping[str, BaseModel] | None = None,
+) -> Controller:
+    """Build a controller with its defaults updated by (strictly validated) overrides."""
+    cls = get(name)
+    params = cls.Params.model_validate(dict(overrides or {}))
+    return cls(robot, params, sensor_profiles=sensor_profiles)
+
+
+__all__ = ["Command", "Controller", "ControllerParams", "Observation", "get", "make", "names", "register"]

@@ -1,0 +1,62 @@
+"""`admittance`: Pugach et al. III-A / Experiment 1, driven by the measured joint torque.
+
+tau_meas (corrupted sensor reading) -> Kalman filter -> soft deadband -> eq. (2) per joint -> joint
+reference for the arm's position loop. The deadband and Kalman tuning are a documented calibration to
+the paper's Figs. 4-5 (README, "Calibration"); everything else the bench reports is a prediction.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydantic import Field
+
+from bench.controllers.admittance_law import AdmittanceLaw, soft_deadband
+from bench.controllers.base import Command, Controller, ControllerParams, Observation
+from bench.estimators.kalman import ConvergedGainKalman, torque_kalman_filter
+from bench.robot import RobotDescriptor
+from bench.sensors.torque import TORQUE_PROFILES, TorqueSensorProfile
+
+
+class AdmittanceParams(ControllerParams):
+    inertia_kgm2: float = Field(0.5, gt=0, description="M of eq. (2), ASSUMPTION")
+    damping_nms_rad: float = Field(60.0, gt=0, description="D of eq. (2), ASSUMPTION")
+    stiffness_nm_rad: float = Field(0.0, ge=0, description="K of eq. (2): 0, the arm stays where pushed")
+    deadband_nm: float = Field(3.3, ge=0, description="CALIBRATED to Figs. 4-5 (README)")
+    kalman_accel_std_nm_s2: float = Field(30.0, gt=0, description="Kalman Q: torque acceleration, CALIBRATED")
+
+
+class AdmittanceController(Controller):
+    name = "admittance"
+    command_kind = "joint_position"
+    observations = frozenset({"joint_state", "joint_torque"})
+    Params = AdmittanceParams
+
+    def __init__(self, robot: RobotDescriptor, params: AdmittanceParams | None = None, **kwargs):
+        super().__init__(robot, params, **kwargs)
+        self.sensor_profile: TorqueSensorProfile = self.sensor_profiles.get("torque", TORQUE_PROFILES["jaco"])
+        p = self.params
+        self.law = AdmittanceLaw(
+            inertia=p.inertia_kgm2,
+            damping=p.damping_nms_rad,
+            stiffness=p.stiffness_nm_rad,
+            dt_s=1.0 / self.rate_hz,
+            lower_rad=np.array([lim.lower_rad for lim in robot.limits]),
+            upper_rad=np.array([lim.upper_rad for lim in robot.limits]),
+            velocity_limit_rad_s=np.array([lim.velocity_rad_s for lim in robot.limits]),
+        )
+
+    def reset(self, *, seed: int) -> None:
+        self._started = False
+        self.kalman = ConvergedGainKalman(
+            torque_kalman_filter(
+                self.sensor_profile, self.robot.dof, 1.0 / self.rate_hz, self.params.kalman_accel_std_nm_s2
+            )
+        )
+
+    def step(self, t_s: float, observation: Observation) -> Command:
+        if not self._started:
+            self.law.reset(observation.q_rad)
+            self._started = True
+        tau_hat = self.kalman.step(observation.joint_torque_nm)[: self.robot.dof]
+        q_ref = self.law.step(soft_deadband(tau_hat, self.params.deadband_nm))
+        return Command(self.command_kind, q_ref, tau_est_nm=tau_hat.copy())

@@ -1,0 +1,91 @@
+"""The controller interface every family implements, and the observations and commands it trades.
+
+A controller sees an Observation and returns a Command; it never touches the physics client, so it can
+be tested with no physics at all. It declares what it commands, at what rate, what it observes and which
+robots and scenario kinds it supports.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import ClassVar, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict
+
+from bench.robot import RobotDescriptor
+
+CommandKind = Literal["joint_position", "joint_torque"]
+# Observation names a controller may ask for; the runner computes only what is asked.
+OBSERVATIONS = frozenset({"joint_state", "joint_torque"})
+
+
+class ControllerParams(BaseModel):
+    """Base of every controller's parameters: strict, unknown keys rejected."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
+
+
+@dataclass(frozen=True)
+class Observation:
+    """What a controller may see at time t_s: joint state and the sensors it declared."""
+
+    t_s: float
+    q_rad: np.ndarray
+    qdot_rad_s: np.ndarray
+    joint_torque_nm: np.ndarray | None = None  # torque sensor reading (corrupted), if observed
+
+
+@dataclass(frozen=True)
+class Command:
+    """A controller's output: joint references or torques, plus what it wants recorded."""
+
+    kind: CommandKind
+    values: np.ndarray
+    tau_est_nm: np.ndarray | None = None  # its estimate of the external joint torque, if it makes one
+    extras: dict[str, float] = field(default_factory=dict)  # extra trace channels (see extra_channels)
+
+
+class Controller(ABC):
+    """Base class of touchbench controllers. Subclasses set the class attributes and implement step."""
+
+    name: ClassVar[str]
+    command_kind: ClassVar[CommandKind]
+    observations: ClassVar[frozenset[str]]
+    Params: ClassVar[type[ControllerParams]] = ControllerParams
+    scenario_kinds: ClassVar[frozenset[str]] = frozenset({"push"})
+    extra_channels: ClassVar[tuple[str, ...]] = ()
+    rate_hz: float = 100.0
+
+    def __init__(
+        self,
+        robot: RobotDescriptor,
+        params: ControllerParams | None = None,
+        *,
+        sensor_profiles: Mapping[str, BaseModel] | None = None,
+    ):
+        self.robot = robot
+        self.params = params if params is not None else self.Params()
+        # The scenario's sensor profiles, for controllers whose filters are tuned from them.
+        self.sensor_profiles = dict(sensor_profiles or {})
+
+    @classmethod
+    def unsupported_reason(cls, robot: RobotDescriptor, scenario_kind: str) -> str | None:
+        """None if this controller can run on the robot and scenario kind, else why not."""
+        if scenario_kind not in cls.scenario_kinds:
+            return f"{cls.name} does not support {scenario_kind!r} scenarios"
+        needed = {"joint_torque"} & cls.observations
+        missing = sorted(needed - set(robot.sensors))
+        if missing:
+            return f"robot {robot.name} has no {', '.join(missing)} sensor"
+        return None
+
+    @abstractmethod
+    def reset(self, *, seed: int) -> None:
+        """Start a new episode; the first step's observation gives the initial pose."""
+
+    @abstractmethod
+    def step(self, t_s: float, observation: Observation) -> Command:
+        """One control period: observation in, command out."""

@@ -1,0 +1,21 @@
+"""`position`: holds the initial pose (the paper's Fig. 4 baseline: the stiff arm rejects the push)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from bench.controllers.base import Command, Controller, Observation
+
+
+class PositionController(Controller):
+    name = "position"
+    command_kind = "joint_position"
+    observations = frozenset({"joint_state"})
+
+    def reset(self, *, seed: int) -> None:
+        self._hold: np.ndarray | None = None
+
+    def step(self, t_s: float, observation: Observation) -> Command:
+        if self._hold is None:
+            self._hold = observation.q_rad.copy()
+        return Command(self.command_kind, self._hold.copy())

@@ -1,0 +1,191 @@
+"""The one thin wrapper around a PyBullet client: ids checked, vectors converted, client id on every call.
+
+Nothing else in touchbench calls pybullet. It guards the memory-unsafe calls of pybullet 3.2.7 (see
+README, "PyBullet notes"): link indices are checked before applyExternalForce, and the model-term calls
+get Python lists of the movable joints only (numpy arrays crash them, full-length lists corrupt M).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import functools
+import os
+import sys
+from typing import ClassVar, NamedTuple
+
+import numpy as np
+import pybullet
+
+PHYSICS_RATE_HZ = 1000.0
+GRAVITY_M_S2 = 9.81
+
+
+class JointStates(NamedTuple):
+    q_rad: np.ndarray
+    qdot_rad_s: np.ndarray
+    applied_torque_nm: np.ndarray  # the motor torque in POSITION/VELOCITY control (0 in TORQUE_CONTROL)
+
+
+@contextlib.contextmanager
+def _stdout_to_stderr():
+    """pybullet's C code prints `argv[0]=` on fd 1 at connect; keep stdout machine-readable."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        os.dup2(2, 1)
+        yield
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
+class _Client:
+    """pybullet's functions with this client's id bound once (BulletClient re-wraps on every call)."""
+
+    def __init__(self, client_id: int):
+        self.id = client_id
+
+    def __getattr__(self, name: str):
+        function = functools.partial(getattr(pybullet, name), physicsClientId=self.id)
+        setattr(self, name, function)
+        return function
+
+
+class Physics:
+    """Owns one PyBullet client (DIRECT unless gui) with every engine parameter set explicitly."""
+
+    ENGINE_PARAMETERS: ClassVar[dict[str, float]] = {
+        "fixedTimeStep": 1.0 / PHYSICS_RATE_HZ,
+        "numSubSteps": 0,
+        "numSolverIterations": 50,
+        "deterministicOverlappingPairs": 1,
+        "enableConeFriction": 1,
+        "erp": 0.2,
+        "contactERP": 0.2,
+        "frictionERP": 0.2,
+    }
+
+    def __init__(self, *, gui: bool = False):
+        with _stdout_to_stderr():
+            client_id = pybullet.connect(pybullet.GUI if gui else pybullet.DIRECT)
+        if client_id < 0:
+            raise RuntimeError("could not connect to a PyBullet physics server")
+        self._client: _Client | None = _Client(client_id)
+        self.gui = gui
+        self._client.resetSimulation()
+        self._client.setPhysicsEngineParameter(**self.ENGINE_PARAMETERS)
+        self._client.setGravity(0.0, 0.0, -GRAVITY_M_S2)
+        self._body: int | None = None
+        self._num_joints = 0
+        self._joints: list[int] = []
+
+    # -- lifecycle -------------------------------------------------------------------------------
+    def close(self) -> None:
+        if self._client is not None:
+            self._client.disconnect()
+            self._client = None
+
+    def __enter__(self) -> Physics:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    # -- loading ---------------------------------------------------------------------------------
+    def load_robot(self, urdf: str, joint_names: tuple[str, ...]) -> None:
+        """Load a fixed-base robot and map its movable joints (in the given order) to indices."""
+        c = self._client
+        self._body = c.loadURDF(urdf, useFixedBase=True, flags=pybullet.URDF_USE_INERTIA_FROM_FILE)
+        self._num_joints = c.getNumJoints(self._body)
+        by_name = {c.getJointInfo(self._body, j)[1].decode(): j for j in range(self._num_joints)}
+        missing = [n for n in joint_names if n not in by_name]
+        if missing:
+            raise ValueError(f"{urdf} has no joint(s) {missing} (it has {sorted(by_name)})")
+        self._joints = [by_name[n] for n in joint_names]
+        movable = [j for j in range(self._num_joints) if c.getJointInfo(self._body, j)[2] != pybullet.JOINT_FIXED]
+        if movable != sorted(self._joints):
+            raise ValueError(f"{urdf}: the descriptor must list every movable joint ({len(movable)})")
+
+    def link_index(self, name: str) -> int:
+        c = self._client
+        for j in range(self._num_joints):
+            if c.getJointInfo(self._body, j)[12].decode() == name:
+                return j
+        raise ValueError(f"robot has no link {name!r}")
+
+    def joint_axis_local(self, joint: int) -> np.ndarray:
+        return np.array(self._client.getJointInfo(self._body, self._joints[joint])[13], dtype=float)
+
+    def com_offset_local(self, link: int) -> np.ndarray:
+        """Position of the link's centre of mass in its URDF link frame."""
+        self._check_link(link)
+        return np.array(self._client.getDynamicsInfo(self._body, link)[3], dtype=float)
+
+    # -- state -----------------------------------------------------------------------------------
+    def reset_joints(self, q_rad: np.ndarray) -> None:
+        for j, q in zip(self._joints, np.asarray(q_rad, dtype=float).tolist(), strict=True):
+            self._client.resetJointState(self._body, j, q, 0.0)
+
+    def joint_states(self) -> JointStates:
+        states = self._client.getJointStates(self._body, self._joints)
+        return JointStates(
+            np.array([s[0] for s in states]), np.array([s[1] for s in states]), np.array([s[3] for s in states])
+        )
+
+    def link_poses(self, links: list[int]) -> list[tuple[tuple[float, ...], tuple[float, ...]]]:
+        """(position, quaternion xyzw) of several links' URDF frames in the world, in one call."""
+        for link in links:
+            self._check_link(link)
+        return [(s[4], s[5]) for s in self._client.getLinkStates(self._body, links, computeForwardKinematics=1)]
+
+    def joint_link(self, joint: int) -> int:
+        """Link index whose URDF frame is movable joint `joint`'s frame (its child link)."""
+        return self._joints[joint]
+
+    # -- commands --------------------------------------------------------------------------------
+    def configure_position_motors(self, max_torque_nm: list[float], kp: float, kd: float) -> None:
+        """Effort limits and gains of the position motors, for set_position_targets."""
+        n = len(self._joints)
+        self._motor_args = (self._body, self._joints, pybullet.POSITION_CONTROL)
+        self._motor_kwargs = {"forces": list(max_torque_nm), "positionGains": [kp] * n, "velocityGains": [kd] * n}
+
+    def set_position_targets(self, q_rad: list[float]) -> None:
+        """Position motor references (they persist until changed); a hot path, so a list in."""
+        self._client.setJointMotorControlArray(*self._motor_args, targetPositions=q_rad, **self._motor_kwargs)
+
+    def apply_link_force(self, link: int, force_local: list[float], point_from_com_local: list[float]) -> None:
+        """A force for the next step only, in the link's COM frame (LINK_FRAME: turns with the link)."""
+        self._client.applyExternalForce(self._body, link, force_local, point_from_com_local, pybullet.LINK_FRAME)
+
+    def step(self) -> None:
+        self._client.stepSimulation()
+
+    # -- model terms (movable joints only, Python lists) -------------------------------------------
+    def inverse_dynamics(self, q: np.ndarray, qdot: np.ndarray, qddot: np.ndarray) -> np.ndarray:
+        return np.array(
+            self._client.calculateInverseDynamics(
+                self._body, _dof_list(q, self._joints), _dof_list(qdot, self._joints), _dof_list(qddot, self._joints)
+            )
+        )
+
+    def _check_link(self, link: int) -> None:
+        if self._body is None or not 0 <= link < self._num_joints:
+            raise IndexError(f"link index {link} out of range 0..{self._num_joints - 1} (heap safety)")
+
+
+def _dof_list(values: np.ndarray, joints: list[int]) -> list[float]:
+    out = [float(v) for v in np.asarray(values, dtype=float).ravel()]
+    if len(out) != len(joints):
+        raise ValueError(f"expected {len(joints)} values (movable joints only), got {len(out)}")
+    return out
+
+
+def pybullet_version() -> str:
+    """pybullet exposes no __version__; read the installed distribution's."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("pybullet")
+    except PackageNotFoundError:
+        return "unknown"

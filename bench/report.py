@@ -1,0 +1,67 @@
+"""Side-by-side comparison table from run records (never touches the physics client)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+
+def _fmt(value: Any, spec: str) -> str:
+    return "-" if value is None else format(value, spec)
+
+
+def _cell(run: dict[str, Any] | None, push_index: int) -> tuple[str, str, str]:
+    if run is None:
+        return ("", "", "")
+    if run["status"] == "skipped":
+        return ("skip", "", "")
+    if push_index >= len(run["pushes"]) or "responded" not in run["pushes"][push_index]:
+        return (run["status"], "", "")
+    push = run["pushes"][push_index]
+    if not push["responded"]:
+        return ("none", "-", "-")
+    mark = "" if run["status"] == "ok" else "!"
+    conf = "*" if push["confounded"] else ""
+    direction = _fmt(push["direction_cosine"], "+.2f")
+    return (_fmt(push["delay_s"], ".2f") + conf + mark, _fmt(push["deadband_force_n"], ".1f"), direction)
+
+
+def comparison_table(runs: list[dict[str, Any]], controllers: list[str]) -> str:
+    """A row per scenario and push; per controller: delay (s), force at response (N), direction cosine."""
+    by_key = {(r["scenario"], r["controller"]): r for r in runs}
+    scenarios = list(dict.fromkeys(r["scenario"] for r in runs))
+    header1 = ["scenario", "push", "where", ""]
+    header2 = ["", "", "m / deg", "peak N"]
+    for name in controllers:
+        header1 += [name, "", ""]
+        header2 += ["delay_s", "force_N", "dir_cos"]
+    rows = []
+    for scenario in scenarios:
+        any_run = next(r for r in runs if r["scenario"] == scenario)
+        pushes = any_run["pushes"]
+        if not pushes:
+            row = [scenario, "-", "idle", ""]
+            for name in controllers:
+                run = by_key.get((scenario, name))
+                fm = None if run is None else run.get("false_motion_deg")
+                row += [run["status"] if run else "", "", f"fm {_fmt(fm, '.2f')}deg"]
+            rows.append(row)
+            continue
+        for push in pushes:
+            row = [
+                scenario,
+                str(push["index"]),
+                f"{push['location']:.2f}/{push['direction_deg']:.0f}",
+                f"{push['peak']:.1f}",
+            ]
+            for name in controllers:
+                row += list(_cell(by_key.get((scenario, name)), push["index"]))
+            rows.append(row)
+    table = [header1, header2, *rows]
+    widths = [max(len(r[i]) for r in table) for i in range(len(header1))]
+    lines = ["  ".join(cell.ljust(w) for cell, w in zip(r, widths, strict=True)).rstrip() for r in table]
+    lines.insert(2, "-" * len(lines[0]))
+    legend = (
+        "delay_s: response - onset; force_N: push force at response; dir_cos: cosine of contact-point motion "
+        "and force; none: no response; * confounded; ! run not ok; fm: false motion"
+    )
+    return "\n".join([*lines, "", legend])

@@ -1,0 +1,129 @@
+"""Robot descriptors: the YAML file beside each URDF that tells touchbench what it needs of the robot."""
+
+from __future__ import annotations
+
+import functools
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pydantic
+from pydantic import BaseModel, ConfigDict, Field, field_validator
+
+from bench.yamlio import InputError, Problem, load_yaml, problems_from_validation
+
+ROOT = Path(__file__).resolve().parents[1]
+ROBOTS_DIR = ROOT / "robots"
+SCENARIOS_DIR = ROOT / "scenarios"
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
+
+
+class PositionMotor(_Strict):
+    """Gains of PyBullet's position motor, standing in for the Jaco firmware's joint position loop."""
+
+    position_gain: float = Field(gt=0, le=1)
+    velocity_gain: float = Field(gt=0, le=2)
+
+
+class JointLimits(_Strict):
+    lower_rad: float
+    upper_rad: float
+    effort_nm: float
+    velocity_rad_s: float
+
+
+class RobotDescriptor(_Strict):
+    """What a robot offers: its URDF, movable joints, the pushable link and its sensors."""
+
+    name: str
+    urdf: str
+    description: str = ""
+    joints: tuple[str, ...] = Field(min_length=1, strict=False)
+    link: str
+    link_length_m: float = Field(gt=0)
+    link_radius_m: float = Field(gt=0)
+    skin_section_m: tuple[float, float] | None = Field(None, strict=False)
+    initial_q: tuple[float, ...] = Field(strict=False)
+    position_motor: PositionMotor
+    sensors: tuple[str, ...] = Field((), strict=False)
+    # Filled from the URDF when loaded, not written in the descriptor.
+    directory: str = Field(default="", exclude=True)
+    limits: tuple[JointLimits, ...] = Field(default=(), exclude=True)
+
+    @field_validator("sensors")
+    @classmethod
+    def _known_sensors(cls, value: tuple[str, ...]) -> tuple[str, ...]:
+        known = {"joint_torque", "eit_skin", "taxels", "ft"}
+        unknown = sorted(set(value) - known)
+        if unknown:
+            raise ValueError(f"unknown sensor {unknown} (accepted: {', '.join(sorted(known))})")
+        return value
+
+    @property
+    def urdf_path(self) -> Path:
+        return Path(self.directory) / self.urdf
+
+    @property
+    def dof(self) -> int:
+        return len(self.joints)
+
+
+def _urdf_limits(urdf: Path, joints: tuple[str, ...]) -> tuple[JointLimits, ...]:
+    tree = ET.parse(urdf)
+    by_name = {j.get("name"): j for j in tree.getroot().iter("joint")}
+    limits = []
+    for name in joints:
+        joint = by_name.get(name)
+        if joint is None or joint.find("limit") is None:
+            raise ValueError(f"joint {name!r} is not a limited joint of {urdf}")
+        lim = joint.find("limit")
+        limits.append(
+            JointLimits(
+                lower_rad=float(lim.get("lower")),
+                upper_rad=float(lim.get("upper")),
+                effort_nm=float(lim.get("effort")),
+                velocity_rad_s=float(lim.get("velocity")),
+            )
+        )
+    return tuple(limits)
+
+
+def available_robots() -> list[str]:
+    return sorted(p.stem for p in ROBOTS_DIR.glob("*.yaml"))
+
+
+@functools.lru_cache(maxsize=16)
+def _load_descriptor(path: Path) -> RobotDescriptor:
+    data, positions = load_yaml(path)
+    if not isinstance(data, dict):
+        raise InputError([Problem(str(path), 1, 1, "<document>", "a robot descriptor must be a mapping")])
+    try:
+        robot = RobotDescriptor.model_validate({**data, "directory": str(path.parent)})
+    except pydantic.ValidationError as exc:
+        raise InputError(problems_from_validation(exc, str(path), positions, RobotDescriptor)) from exc
+    try:
+        limits = _urdf_limits(robot.urdf_path, robot.joints)
+    except (OSError, ET.ParseError, ValueError, TypeError) as exc:
+        raise InputError([Problem(str(path), *positions.get(("urdf",), (1, 1)), "urdf", str(exc))]) from exc
+    if len(robot.initial_q) != robot.dof:
+        raise InputError([Problem(str(path), 1, 1, "initial_q", f"needs {robot.dof} values")])
+    return robot.model_copy(update={"limits": limits})
+
+
+def resolve_robot(spec: str, relative_to: Path | None = None) -> Path:
+    """The descriptor file for a robot name in robots/ or a path (relative to the scenario file)."""
+    if spec in available_robots():
+        return ROBOTS_DIR / f"{spec}.yaml"
+    candidate = Path(spec)
+    if relative_to is not None and not candidate.is_absolute():
+        candidate = relative_to.parent / candidate
+    if candidate.suffix in {".yaml", ".yml"} and candidate.is_file():
+        return candidate.resolve()
+    raise ValueError(f"unknown robot {spec!r} (accepted: {', '.join(available_robots())}, or a descriptor path)")
+
+
+def load_robot(spec: str, relative_to: Path | None = None) -> RobotDescriptor:
+    """Load a robot descriptor by name or path; geometry and limits come from the files."""
+    return _load_descriptor(resolve_robot(spec, relative_to))

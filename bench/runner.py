@@ -1,0 +1,267 @@
+"""run_episode: the only simulation loop. Scenario -> world + sensors -> controller -> world -> trace.
+
+Timing: physics at 1 kHz; the controller runs every control period (10 ms at 100 Hz). Sample k of the
+trace is taken at t_k = k / rate: the state read at t_k, the command the controller returned for it,
+and the push forces applied during the physics step that starts at t_k.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import traceback
+from dataclasses import dataclass
+
+import numpy as np
+
+from bench import controllers
+from bench.controllers.base import Command, Controller, Observation
+from bench.physics import PHYSICS_RATE_HZ
+from bench.pushes import force_magnitude
+from bench.scenario import LoadedScenario
+from bench.sensors.torque import TorqueSensor
+from bench.trace import Trace
+from bench.world import World
+
+# Divergence guard (checked every control period): margins beyond the robot's own limits.
+LIMIT_MARGIN_RAD = 0.05
+SPEED_FACTOR = 3.0
+
+
+class Diverged(Exception):
+    """The simulation left its physical envelope; the message says how."""
+
+
+class ControllerFailed(Exception):
+    """The controller raised or returned an invalid command."""
+
+
+@dataclass
+class EpisodeResult:
+    scenario: str
+    controller: str
+    seed: int
+    status: str  # ok | failed | diverged | crashed | skipped
+    error: str | None
+    trace: Trace | None
+    wall_time_s: float
+    sim_time_s: float
+
+    @property
+    def real_time_factor(self) -> float | None:
+        return self.sim_time_s / self.wall_time_s if self.wall_time_s > 0 else None
+
+
+def trace_columns(dof: int, n_pushes: int, extra_channels: tuple[str, ...]) -> list[str]:
+    """The trace's columns, in order (README, "Results")."""
+    j = range(1, dof + 1)
+    names = ["t", "fx", "fy", "fz", "px", "py", "pz"]
+    names += [f"q{i}" for i in j] + [f"qd{i}" for i in j] + [f"q{i}_ref" for i in j]
+    names += [f"tau{i}_true" for i in j] + [f"tau{i}_meas" for i in j] + [f"tau{i}_est" for i in j]
+    names += [f"tau{i}_cmd" for i in j]
+    for k in range(n_pushes):
+        names += [f"f{k}x", f"f{k}y", f"f{k}z", f"p{k}x", f"p{k}y", f"p{k}z"]
+        names += [f"tau{i}_true_push{k}" for i in j]
+    return names + list(extra_channels)
+
+
+def seeds_for(seed: int) -> dict[str, np.random.SeedSequence]:
+    """One independent seed sequence per random object of a run, derived from the scenario seed."""
+    torque_sensor, controller = np.random.SeedSequence(seed).spawn(2)
+    return {"torque_sensor": torque_sensor, "controller": controller}
+
+
+def run_episode(
+    scenario: LoadedScenario, controller_name: str, *, seed: int | None = None, gui: bool = False
+) -> EpisodeResult:
+    """Run one scenario with one controller in a fresh world; never raises for a bad run."""
+    seed = scenario.spec.seed if seed is None else seed
+    cls = controllers.get(controller_name)
+    reason = cls.unsupported_reason(scenario.robot, scenario.kind)
+    if reason is not None:
+        return EpisodeResult(scenario.name, controller_name, seed, "skipped", reason, None, 0.0, 0.0)
+    controller = controllers.make(
+        controller_name, scenario.robot, scenario.spec.controllers.get(controller_name), scenario.sensor_profiles
+    )
+    start = time.perf_counter()
+    loop = _EpisodeLoop(scenario, controller, seed, gui)
+    status, error = "ok", None
+    try:
+        loop.run()
+    except Diverged as exc:
+        status, error = "diverged", str(exc)
+    except ControllerFailed as exc:
+        status, error = "failed", f"{exc}: {exc.__cause__!r}" if exc.__cause__ else str(exc)
+    except Exception as exc:  # a bench bug must not take the suite down; it is reported as crashed
+        status, error = "crashed", "".join(traceback.format_exception_only(exc)).strip()
+    finally:
+        loop.close()
+    wall = time.perf_counter() - start
+    trace = loop.trace.head(loop.samples_done)
+    return EpisodeResult(
+        scenario.name, controller_name, seed, status, error, trace, wall, loop.samples_done / controller.rate_hz
+    )
+
+
+class _EpisodeLoop:
+    """State of one episode; `run` advances it sample by sample so a failure keeps the trace so far."""
+
+    def __init__(self, scenario: LoadedScenario, controller: Controller, seed: int, gui: bool):
+        self.scenario = scenario
+        self.controller = controller
+        self.robot = scenario.robot
+        self.samples_done = 0
+        rate = controller.rate_hz
+        self.substeps = round(PHYSICS_RATE_HZ / rate)
+        if abs(self.substeps * rate - PHYSICS_RATE_HZ) > 1e-9:
+            raise ValueError(f"{controller.name}: rate {rate} Hz does not divide the physics rate")
+        self.n_samples = round(scenario.spec.duration * rate)
+        pushes = scenario.spec.pushes
+        self.trace = Trace.allocate(
+            trace_columns(self.robot.dof, len(pushes), controller.extra_channels), self.n_samples
+        )
+        self.world = World(self.robot, gui=gui)
+        # Force magnitudes of every push on the physics grid, computed once.
+        t_phys = np.arange(self.n_samples * self.substeps) / PHYSICS_RATE_HZ
+        self.forces = [
+            force_magnitude(
+                t_phys,
+                start=p.start,
+                duration=p.duration,
+                peak=p.peak,
+                profile=p.profile,
+                rise=p.rise_fraction,
+                fall=p.fall_fraction,
+            )
+            for p in pushes
+        ]
+        self.contacts = [self.world.contact_geometry(p.location, p.direction_deg) for p in pushes]
+        self._force_lists = [f.tolist() for f in self.forces]  # the hot loop indexes lists, not arrays
+        # The pushes acting at some physics step of each control period, found once.
+        acting = np.array([f.reshape(self.n_samples, self.substeps).any(axis=1) for f in self.forces])
+        self._acting = (
+            [np.flatnonzero(acting[:, k]).tolist() for k in range(self.n_samples)]
+            if pushes
+            else ([[] for _ in range(self.n_samples)])
+        )
+        seeds = seeds_for(seed)
+        self.torque_sensor = None
+        if "joint_torque" in controller.observations:
+            self.torque_sensor = TorqueSensor(
+                scenario.torque_profile, self.robot.dof, np.random.default_rng(seeds["torque_sensor"])
+            )
+        controller.reset(seed=int(seeds["controller"].generate_state(1)[0]))
+        self.lower = [lim.lower_rad - LIMIT_MARGIN_RAD for lim in self.robot.limits]
+        self.upper = [lim.upper_rad + LIMIT_MARGIN_RAD for lim in self.robot.limits]
+        self.speed_cap = [SPEED_FACTOR * lim.velocity_rad_s for lim in self.robot.limits]
+        self._columns = self.trace.columns
+        self._push_names = [
+            [
+                f"f{i}x",
+                f"f{i}y",
+                f"f{i}z",
+                f"p{i}x",
+                f"p{i}y",
+                f"p{i}z",
+                *[f"tau{j}_true_push{i}" for j in range(1, self.robot.dof + 1)],
+            ]
+            for i in range(len(pushes))
+        ]
+        for i in range(len(pushes)):  # forces and torques are 0 where a push does not act; points nan
+            for name in self._push_names[i][:3] + self._push_names[i][6:]:
+                self._columns[name][:] = 0.0
+        for name in ("fx", "fy", "fz"):
+            self._columns[name][:] = 0.0
+        dof = self.robot.dof
+        self._names = {
+            key: [f"{key[0]}{i}{key[1]}" for i in range(1, dof + 1)]
+            for key in (
+                ("q", ""),
+                ("qd", ""),
+                ("q", "_ref"),
+                ("tau", "_true"),
+                ("tau", "_meas"),
+                ("tau", "_est"),
+                ("tau", "_cmd"),
+            )
+        }
+
+    def close(self) -> None:
+        self.world.close()
+
+    def run(self) -> None:
+        for k in range(self.n_samples):
+            self._tick(k)
+            self.samples_done = k + 1
+        self._guard(self.world.joint_states(), self.n_samples / self.controller.rate_hz)
+
+    def _tick(self, k: int) -> None:
+        t = k / self.controller.rate_hz
+        state = self.world.joint_states()
+        self._guard(state, t)
+        tau_meas = None
+        if self.torque_sensor is not None:
+            raw = self.world.gravity_torque(state.q_rad) - state.applied_torque_nm
+            tau_meas = self.torque_sensor.read(t, raw)
+        observation = Observation(t, state.q_rad, state.qdot_rad_s, joint_torque_nm=tau_meas)
+        try:
+            command = self.controller.step(t, observation)
+            self._check_command(command)
+        except Exception as exc:
+            raise ControllerFailed(f"controller {self.controller.name} failed at t = {t:.2f} s") from exc
+        self.world.hold(command.values, self.substeps)
+        self._record(k, t, state, tau_meas, command)
+        pushes = [(self.contacts[i], self._force_lists[i]) for i in self._acting[k]]
+        self.world.advance(pushes, k * self.substeps, self.substeps)
+
+    def _check_command(self, command: Command) -> None:
+        if command.kind != self.controller.command_kind:
+            raise TypeError(f"command kind {command.kind!r}, declared {self.controller.command_kind!r}")
+        if command.values.shape != (self.robot.dof,) or not np.all(np.isfinite(command.values)):
+            raise ValueError(f"command values must be {self.robot.dof} finite numbers, got {command.values!r}")
+
+    def _record(self, k: int, t: float, state, tau_meas, command: Command) -> None:
+        col = self._columns
+        names = self._names
+        dof = self.robot.dof
+        col["t"][k] = t
+        step = k * self.substeps
+        active = [i for i in self._acting[k] if self._force_lists[i][step] != 0.0]
+        total_tau = np.zeros(dof)
+        if active:
+            truths = self.world.pushes_in_world([(self.contacts[i], self._force_lists[i][step]) for i in active])
+            total_f = np.zeros(3)
+            for i, (force, point, tau) in zip(active, truths, strict=True):
+                total_f += force
+                total_tau += tau
+                for name, value in zip(self._push_names[i], [*force, *point, *tau], strict=True):
+                    col[name][k] = value
+            point = truths[0][1]  # where several act, the lowest index's contact point
+            for name, value in zip(("fx", "fy", "fz", "px", "py", "pz"), [*total_f, *point], strict=True):
+                col[name][k] = value
+        est = command.tau_est_nm
+        is_torque = command.kind == "joint_torque"
+        for j in range(dof):
+            col[names["q", ""][j]][k] = state.q_rad[j]
+            col[names["qd", ""][j]][k] = state.qdot_rad_s[j]
+            col[names["tau", "_true"][j]][k] = total_tau[j]
+            col[(names["tau", "_cmd"] if is_torque else names["q", "_ref"])[j]][k] = command.values[j]
+            if tau_meas is not None:
+                col[names["tau", "_meas"][j]][k] = tau_meas[j]
+            if est is not None:
+                col[names["tau", "_est"][j]][k] = est[j]
+        for name, value in command.extras.items():
+            col[name][k] = value
+
+    def _guard(self, state, t: float) -> None:
+        """End the run as diverged on a non-finite state, a joint beyond its limits or far too fast."""
+        for j, (q, qd) in enumerate(zip(state.q_rad.tolist(), state.qdot_rad_s.tolist(), strict=True)):
+            name = self.robot.joints[j]
+            if not (math.isfinite(q) and math.isfinite(qd)):
+                raise Diverged(f"non-finite state of joint {name} at t = {t:.2f} s")
+            if not self.lower[j] <= q <= self.upper[j]:
+                raise Diverged(f"joint {name} at {q:.3f} rad, beyond its limits, at t = {t:.2f} s")
+            if abs(qd) > self.speed_cap[j]:
+                raise Diverged(
+                    f"joint {name} at {qd:.2f} rad/s, over {SPEED_FACTOR:g}x its speed limit, at t = {t:.2f} s"
+                )

@@ -1,0 +1,5 @@
+name: dir_mid_up
+description: "A 30 N trapezoid push up at 0.22 m (mid of the link)."
+duration: 5.0
+pushes:
+  - {start: 0.5, duration: 3.5, peak: 30.0, profile: trapezoid, location: 0.22, direction: up}

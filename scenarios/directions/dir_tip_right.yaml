@@ -1,0 +1,5 @@
+name: dir_tip_right
+description: "A 30 N trapezoid push right at 0.38 m (tip of the link)."
+duration: 5.0
+pushes:
+  - {start: 0.5, duration: 3.5, peak: 30.0, profile: trapezoid, location: 0.38, direction: right}

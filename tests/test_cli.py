@@ -1,0 +1,174 @@
+"""The `touchbench` command end to end: results on disk, stdout table, exit codes, determinism."""
+
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from bench.cli import main
+from bench.results import SCHEMA_VERSION
+from bench.runner import trace_columns
+from tests.conftest import ROOT, SCENARIOS
+
+REQUIRED_COLUMNS = ("t fx fy fz px py pz q1 q2 q1_ref q2_ref tau1_true tau2_true tau1_est tau2_est").split()
+RUN_KEYS = {
+    "scenario",
+    "scenario_file",
+    "controller",
+    "seed",
+    "status",
+    "error",
+    "wall_time_s",
+    "sim_time_s",
+    "real_time_factor",
+    "false_motion_deg",
+    "trace",
+    "pushes",
+}
+PUSH_KEYS = {
+    "index",
+    "start",
+    "duration",
+    "peak",
+    "location",
+    "direction_deg",
+    "onset_time_s",
+    "response_time_s",
+    "delay_s",
+    "confounded",
+    "deadband_force_n",
+    "deadband_torque_nm",
+    "responded",
+    "direction_cosine",
+    "direction_correct",
+    "estimate_direction_accuracy",
+    "estimate_confusion",
+    "torque_error_rms_nm",
+    "peak_displacement_m",
+}
+
+
+def touchbench(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "bench", *args], cwd=cwd, capture_output=True, text=True, timeout=900)
+
+
+@pytest.fixture(scope="module")
+def suite_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("results") / "suite"
+    proc = touchbench("run", "scenarios", "--out", str(out))
+    return proc, out
+
+
+def test_run_of_the_shipped_suite_writes_the_results_contract(suite_run):
+    proc, out = suite_run
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["schema"] == SCHEMA_VERSION and summary["pybullet_version"] == "3.2.7"
+    assert summary["created"].endswith("Z")
+    files = sorted(SCENARIOS.rglob("*.yaml"))
+    assert len(summary["runs"]) == len(files) * 2  # every scenario with position and admittance
+    for run in summary["runs"]:
+        assert set(run) >= RUN_KEYS
+        assert run["status"] == "ok", run["error"]
+        for push in run["pushes"]:
+            assert set(push) >= PUSH_KEYS
+        with open(out / run["trace"], newline="") as handle:
+            header = next(csv.reader(handle))
+        n_pushes = len(run["pushes"])
+        assert set(REQUIRED_COLUMNS) <= set(header)
+        for k in range(n_pushes):
+            assert {f"f{k}x", f"f{k}y", f"f{k}z", f"p{k}x", f"p{k}y", f"p{k}z"} <= set(header)
+        assert header == trace_columns(2, n_pushes, ())
+    by = {(r["scenario"], r["controller"]): r for r in summary["runs"]}
+    assert by["fig4", "position"]["pushes"][0]["responded"] is False  # the stiff arm rejects the push
+    assert by["fig4", "admittance"]["pushes"][0]["responded"] is True
+    assert not list(out.rglob("*.tmp"))  # atomic writes leave no temporaries
+
+
+def test_stdout_is_the_comparison_table_only(suite_run):
+    proc, _ = suite_run
+    assert "argv[0]" not in proc.stdout and "pybullet build time" not in proc.stdout
+    lines = proc.stdout.splitlines()
+    assert lines[0].split()[:3] == ["scenario", "push", "where"]
+    assert "position" in lines[0] and "admittance" in lines[0]
+    assert any(line.startswith("fig5 ") for line in lines)
+    assert any(line.startswith("idle ") for line in lines)
+
+
+def test_invalid_input_exits_2_and_runs_nothing(write_scenario, tmp_path):
+    bad = write_scenario("duration: 5\npushes:\n  - {strat: 1}\n", "bad.yaml")
+    out = tmp_path / "never"
+    proc = touchbench("run", str(bad), str(SCENARIOS / "idle.yaml"), "--out", str(out))
+    assert proc.returncode == 2
+    assert f"{bad}:3:" in proc.stderr and "pushes[0].strat" in proc.stderr
+    assert not out.exists()
+    assert touchbench("validate", str(bad)).returncode == 2
+    assert touchbench("validate", str(SCENARIOS)).returncode == 0
+    assert touchbench("run", str(SCENARIOS / "idle.yaml"), "--controllers", "pid").returncode == 2
+    assert touchbench("frobnicate").returncode == 2
+
+
+def test_list_and_schema(capsys):
+    assert main(["list"]) == 0
+    listed = capsys.readouterr().out
+    for word in ("jaco2dof", "position", "admittance", "jaco, ideal", "fig5.yaml", "delay_s", "false_motion_deg"):
+        assert word in listed
+    assert main(["schema"]) == 0
+    assert json.loads(capsys.readouterr().out)["title"] == "touchbench push scenario"
+
+
+def test_a_crashing_run_is_recorded_with_its_trace_and_exit_1(tmp_path, monkeypatch, capsys):
+    from bench.controllers.admittance import AdmittanceController
+
+    original = AdmittanceController.step
+
+    def failing(self, t_s, observation):
+        if t_s >= 0.5:
+            raise RuntimeError("boom")
+        return original(self, t_s, observation)
+
+    monkeypatch.setattr(AdmittanceController, "step", failing)
+    out = tmp_path / "r"
+    code = main(["run", str(SCENARIOS / "directions" / "dir_tip_left.yaml"), "--out", str(out)])
+    assert code == 1
+    summary = json.loads((out / "summary.json").read_text())
+    statuses = {r["controller"]: r for r in summary["runs"]}
+    assert statuses["position"]["status"] == "ok"
+    failed = statuses["admittance"]
+    assert failed["status"] == "failed" and "boom" in failed["error"]
+    rows = (out / failed["trace"]).read_text().splitlines()
+    assert len(rows) == 1 + 50  # the samples recorded before the failure at t = 0.5 s
+
+
+def _comparable(summary: dict) -> dict:
+    summary = json.loads(json.dumps(summary))
+    summary.pop("created")
+    for run in summary["runs"]:
+        run.pop("wall_time_s")
+        run.pop("real_time_factor")
+    return summary
+
+
+def test_two_runs_are_identical(tmp_path):
+    args = [
+        str(SCENARIOS / "pugach2016" / "fig5.yaml"),
+        str(SCENARIOS / "directions" / "dir_mid_up-left.yaml"),
+        "--seed",
+        "3",
+    ]
+    for name in ("a", "b"):
+        assert main(["run", *args, "--out", str(tmp_path / name)]) == 0
+    traces_a = sorted((tmp_path / "a" / "traces").iterdir())
+    traces_b = sorted((tmp_path / "b" / "traces").iterdir())
+    assert [p.name for p in traces_a] == [p.name for p in traces_b]
+    assert all(a.read_bytes() == b.read_bytes() for a, b in zip(traces_a, traces_b, strict=True))
+    summary_a = json.loads((tmp_path / "a" / "summary.json").read_text())
+    summary_b = json.loads((tmp_path / "b" / "summary.json").read_text())
+    assert _comparable(summary_a) == _comparable(summary_b)
+    assert all(r["seed"] == 3 for r in summary_a["runs"])
+    assert "seed3" in traces_a[0].name

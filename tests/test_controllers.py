@@ -1,0 +1,123 @@
+"""Conformance of every registered controller: interface, determinism for a seed, no physics access."""
+
+from __future__ import annotations
+
+import inspect
+import typing
+
+import numpy as np
+import pybullet
+import pytest
+from pydantic import ValidationError
+
+from bench import controllers
+from bench.controllers.base import OBSERVATIONS, Command, CommandKind, Controller, Observation
+from bench.physics import PHYSICS_RATE_HZ
+from bench.robot import load_robot
+from bench.sensors.torque import TORQUE_PROFILES
+
+ROBOT = load_robot("jaco2dof")
+
+
+def observations(seed: int, n: int = 300) -> list[Observation]:
+    """A physics-free stream: a push-like torque ramp with noise, the arm drifting a little."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for k in range(n):
+        tau = np.array([min(k, 150) * 0.08, -min(k, 100) * 0.05]) + rng.normal(0, 0.2, 2)
+        out.append(Observation(k / 100.0, np.array([0.001 * k, 0.0]), np.array([0.1, 0.0]), joint_torque_nm=tau))
+    return out
+
+
+def run(controller: Controller, seed: int, stream: list[Observation]) -> list[Command]:
+    controller.reset(seed=seed)
+    return [controller.step(o.t_s, o) for o in stream]
+
+
+@pytest.mark.parametrize("name", controllers.names())
+def test_controller_conforms(name):
+    cls = controllers.get(name)
+    assert cls.name == name
+    assert cls.command_kind in typing.get_args(CommandKind)
+    assert cls.observations <= OBSERVATIONS and "joint_state" in cls.observations
+    assert abs(PHYSICS_RATE_HZ / cls.rate_hz - round(PHYSICS_RATE_HZ / cls.rate_hz)) < 1e-9
+    with pytest.raises(ValidationError):
+        cls.Params.model_validate({"no_such_parameter": 1})
+    assert cls.unsupported_reason(ROBOT, "push") is None
+    assert cls.unsupported_reason(ROBOT, "no-such-kind") is not None
+    controller = controllers.make(name, ROBOT, None, {"torque": TORQUE_PROFILES["jaco"]})
+    commands = run(controller, 7, observations(0))
+    for command in commands:
+        assert command.kind == cls.command_kind
+        assert command.values.shape == (ROBOT.dof,) and np.all(np.isfinite(command.values))
+        assert set(command.extras) <= set(cls.extra_channels)
+        if command.tau_est_nm is not None:
+            assert command.tau_est_nm.shape == (ROBOT.dof,)
+
+
+@pytest.mark.parametrize("name", controllers.names())
+def test_controller_is_deterministic_for_a_seed(name):
+    stream = observations(1)
+    first = run(controllers.make(name, ROBOT), 11, stream)
+    again = run(controllers.make(name, ROBOT), 11, stream)
+    reset = controllers.make(name, ROBOT)
+    run(reset, 3, stream)  # a used controller, reset, behaves as a new one
+    third = run(reset, 11, stream)
+    for a, b, c in zip(first, again, third, strict=True):
+        np.testing.assert_array_equal(a.values, b.values)
+        np.testing.assert_array_equal(a.values, c.values)
+
+
+@pytest.mark.parametrize("name", controllers.names())
+def test_controller_never_touches_the_physics_client(name, monkeypatch):
+    module = inspect.getmodule(controllers.get(name))
+    source = inspect.getsource(module)
+    assert "pybullet" not in source and "bench.world" not in source and "bench.physics" not in source
+
+    def forbidden(*args, **kwargs):
+        raise AssertionError("a controller called pybullet")
+
+    for attribute in dir(pybullet):
+        if callable(getattr(pybullet, attribute)) and not attribute.startswith("_"):
+            monkeypatch.setattr(pybullet, attribute, forbidden)
+    run(controllers.make(name, ROBOT), 0, observations(2, 50))
+
+
+def test_registry_errors_list_the_valid_names():
+    with pytest.raises(KeyError, match="accepted: position, admittance"):
+        controllers.get("pid")
+
+
+def test_third_party_controllers_register_through_the_registry():
+    class Hold(controllers.Controller):
+        name = "test-hold"
+        command_kind = "joint_position"
+        observations = frozenset({"joint_state"})
+
+        def reset(self, *, seed: int) -> None:
+            pass
+
+        def step(self, t_s, observation):
+            return Command(self.command_kind, observation.q_rad.copy())
+
+    controllers.register(Hold)
+    try:
+        assert "test-hold" in controllers.names()
+        with pytest.raises(ValueError, match="already registered"):
+            controllers.register(type("Other", (Hold,), {}))
+    finally:
+        controllers._REGISTRY.pop("test-hold")
+
+
+def test_admittance_estimate_is_the_filtered_torque_and_deadband_holds_small_torques():
+    controller = controllers.make("admittance", ROBOT)
+    controller.reset(seed=0)
+    small = Observation(0.0, np.zeros(2), np.zeros(2), joint_torque_nm=np.array([2.0, -2.0]))
+    for k in range(100):
+        command = controller.step(k / 100.0, small)
+    np.testing.assert_allclose(command.tau_est_nm, [2.0, -2.0], atol=0.01)
+    np.testing.assert_array_equal(command.values, [0.0, 0.0])  # under the 3.3 N m deadband: no motion
+    big = Observation(1.0, np.zeros(2), np.zeros(2), joint_torque_nm=np.array([8.0, 0.0]))
+    for k in range(50):
+        command = controller.step(1.0 + k / 100.0, big)
+    assert command.values[0] > 0.01 and command.values[1] == 0.0  # positive torque turns left

@@ -1,0 +1,101 @@
+"""The torque sensor's corruption chain and the Kalman filter tuned from its profile."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from filterpy.kalman import KalmanFilter
+
+from bench.estimators.kalman import ConvergedGainKalman, torque_kalman_filter
+from bench.sensors.torque import TORQUE_PROFILES, TorqueSensor, TorqueSensorProfile, resolve_torque_profile
+
+
+def profile(**fields) -> TorqueSensorProfile:
+    base = {
+        "rate_hz": 100.0,
+        "noise_std_nm": 0.0,
+        "bias_std_nm": 0.0,
+        "bias_drift_nm_per_sqrt_s": 0.0,
+        "quantum_nm": 0.0,
+        "delay_s": 0.0,
+    }
+    return TorqueSensorProfile(**{**base, **fields})
+
+
+def read_series(p: TorqueSensorProfile, raw: np.ndarray, seed: int = 0) -> np.ndarray:
+    sensor = TorqueSensor(p, raw.shape[1], np.random.default_rng(seed))
+    return np.array([sensor.read(k / 100.0, raw[k]) for k in range(len(raw))])
+
+
+def test_ideal_profile_passes_the_torque_through():
+    raw = np.column_stack([np.linspace(0, 5, 100), np.linspace(0, -2, 100)])
+    np.testing.assert_array_equal(read_series(TORQUE_PROFILES["ideal"], raw), raw)
+
+
+def test_white_noise_statistics():
+    out = read_series(profile(noise_std_nm=0.25), np.zeros((20000, 2)))
+    assert abs(out.mean()) < 0.01
+    assert out.std() == pytest.approx(0.25, rel=0.03)
+    assert abs(np.corrcoef(out[:-1, 0], out[1:, 0])[0, 1]) < 0.03  # white
+
+
+def test_bias_is_constant_per_run_and_drift_is_a_random_walk():
+    biases = np.array([read_series(profile(bias_std_nm=0.3), np.zeros((2, 2)), seed=s)[0] for s in range(2000)])
+    assert biases.std() == pytest.approx(0.3, rel=0.06)
+    drift = profile(bias_drift_nm_per_sqrt_s=0.02)
+    finals = np.array([read_series(drift, np.zeros((100, 1)), seed=s)[-1, 0] for s in range(2000)])
+    assert finals.std() == pytest.approx(0.02 * np.sqrt(1.0), rel=0.06)  # 100 samples = 1 s
+
+
+def test_quantisation_and_delay():
+    raw = np.column_stack([np.arange(20) * 0.013])
+    out = read_series(profile(quantum_nm=0.05, delay_s=0.03), raw)
+    np.testing.assert_allclose(out[:, 0] / 0.05, np.round(out[:, 0] / 0.05), atol=1e-9)
+    np.testing.assert_allclose(out[3:, 0], np.round(raw[:-3, 0] / 0.05) * 0.05, atol=1e-12)
+
+
+def test_slower_sensor_holds_its_reading_between_samples():
+    raw = np.column_stack([np.arange(10.0)])
+    out = read_series(profile(rate_hz=50.0), raw)
+    np.testing.assert_array_equal(out[:, 0], [0, 0, 2, 2, 4, 4, 6, 6, 8, 8])
+
+
+def test_same_seed_same_readings_other_seed_other_readings():
+    raw = np.zeros((50, 2))
+    jaco = TORQUE_PROFILES["jaco"]
+    np.testing.assert_array_equal(read_series(jaco, raw, 5), read_series(jaco, raw, 5))
+    assert not np.array_equal(read_series(jaco, raw, 5), read_series(jaco, raw, 6))
+
+
+def test_profile_overrides_are_strict():
+    assert resolve_torque_profile({"noise_std_nm": 0.1}).noise_std_nm == 0.1
+    with pytest.raises(ValueError, match="extra"):
+        resolve_torque_profile({"noise": 0.1})
+    with pytest.raises(ValueError, match="accepted: jaco, ideal"):
+        resolve_torque_profile("jacco")
+
+
+def test_kalman_noise_from_profile_and_converged_gain_equals_filterpy():
+    jaco = TORQUE_PROFILES["jaco"]
+    kf = torque_kalman_filter(jaco, 2, 0.01, 30.0)
+    assert kf.R[0, 0] == pytest.approx(0.25**2 + 0.05**2 / 12 + 1e-6)
+    fast = ConvergedGainKalman(torque_kalman_filter(jaco, 2, 0.01, 30.0))
+    reference: KalmanFilter = torque_kalman_filter(jaco, 2, 0.01, 30.0)
+    rng = np.random.default_rng(1)
+    z = np.cumsum(rng.normal(0, 0.3, (3000, 2)), axis=0) + rng.normal(0, 0.25, (3000, 2))
+    for k in range(len(z)):
+        x_fast = fast.step(z[k])
+        reference.predict()
+        reference.update(z[k].reshape(-1, 1))
+        assert np.max(np.abs(x_fast - reference.x[:, 0])) < 1e-9
+    assert fast.converged
+
+
+def test_kalman_reduces_noise_and_follows_a_ramp():
+    jaco = TORQUE_PROFILES["jaco"]
+    kalman = ConvergedGainKalman(torque_kalman_filter(jaco, 1, 0.01, 30.0))
+    rng = np.random.default_rng(2)
+    truth = np.where(np.arange(1000) < 500, 0.0, (np.arange(1000) - 500) * 0.05)  # 5 N m/s from 5 s
+    estimate = np.array([kalman.step(np.array([x + rng.normal(0, 0.25)]))[0] for x in truth])
+    assert np.std(estimate[100:500]) < 0.5 * 0.25
+    assert np.max(np.abs(estimate[700:] - truth[700:])) < 0.5

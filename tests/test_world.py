@@ -1,0 +1,92 @@
+"""The robot files, the sign convention, and pushes against ((p - o) x F) . axis on a held arm."""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+
+from bench.pushes import direction_in_link_frame
+from bench.robot import load_robot
+from bench.runner import run_episode
+from bench.scenario import load_scenario
+from bench.world import World
+
+SHOULDER = np.array([0.0, 0.0, 0.30])  # from the URDF: joint origins
+AXES = np.array([[0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])  # at q = 0
+
+
+def test_descriptor_geometry_matches_the_urdf():
+    robot = load_robot("jaco2dof")
+    root = ET.parse(robot.urdf_path).getroot()
+    link = next(x for x in root.iter("link") if x.get("name") == robot.link)
+    cylinder = link.find("collision/geometry/cylinder")
+    assert float(cylinder.get("length")) == pytest.approx(robot.link_length_m)
+    assert float(cylinder.get("radius")) == pytest.approx(robot.link_radius_m)
+    assert robot.skin_section_m[1] - robot.skin_section_m[0] == pytest.approx(0.32)  # the 320 mm sheet side
+    assert 2 * np.pi * robot.link_radius_m == pytest.approx(0.25, abs=0.002)  # the 250 mm side
+    assert [lim.effort_nm for lim in robot.limits] == [30.0, 30.0]
+
+
+@pytest.mark.parametrize(("q", "expect"), [((0.3, 0.0), "left"), ((-0.3, 0.0), "right"), ((0.0, 0.3), "up")])
+def test_sign_convention(q, expect):
+    robot = load_robot("jaco2dof")
+    with World(robot) as world:
+        world.physics.reset_joints(np.array(q))
+        contact = world.contact_geometry(robot.link_length_m, 0.0)
+        ((_, tip, _),) = world.pushes_in_world([(contact, 1.0)])  # a point on the underside at the tip
+    if expect == "left":
+        assert tip[1] > 0.05
+    elif expect == "right":
+        assert tip[1] < -0.05
+    else:
+        assert tip[2] > SHOULDER[2] + 0.05
+
+
+def test_direction_degrees_clockwise_from_up_seen_from_the_shoulder():
+    np.testing.assert_allclose(direction_in_link_frame(0), [0, 0, 1], atol=1e-12)  # up
+    np.testing.assert_allclose(direction_in_link_frame(90), [0, -1, 0], atol=1e-12)  # right (-y)
+    np.testing.assert_allclose(direction_in_link_frame(180), [0, 0, -1], atol=1e-12)  # down
+    np.testing.assert_allclose(direction_in_link_frame(270), [0, 1, 0], atol=1e-12)  # left (+y)
+    np.testing.assert_allclose(direction_in_link_frame(-90), direction_in_link_frame(270), atol=1e-12)
+
+
+def analytic_torque(location: float, direction_deg: float, force_n: float, radius: float) -> np.ndarray:
+    """Independent of touchbench's code: held arm at q = 0, where the link frame is the world frame."""
+    d = direction_in_link_frame(direction_deg)
+    p = SHOULDER + np.array([location, 0.0, 0.0]) - radius * d
+    return np.array([np.dot(np.cross(p - SHOULDER, force_n * d), axis) for axis in AXES])
+
+
+@pytest.mark.parametrize(("location", "direction"), [(0.41, 270), (0.41, 90), (0.25, 0), (0.11, 180), (0.3, 45)])
+def test_measured_and_true_torque_match_the_cross_product(write_scenario, location, direction):
+    path = write_scenario(
+        f"""duration: 1.5
+sensors: {{torque: ideal}}
+controllers: {{admittance: {{deadband_nm: 1000.0}}}}
+pushes:
+  - {{start: 0.2, duration: 1.3, peak: 20.0, profile: step, location: {location}, direction: {direction}}}
+"""
+    )
+    scenario = load_scenario(path)
+    result = run_episode(scenario, "admittance")
+    assert result.status == "ok", result.error
+    trace = result.trace
+    expected = analytic_torque(location, direction, 20.0, scenario.robot.link_radius_m)
+    k = int(np.searchsorted(trace.t, 1.0))  # well inside the push, the arm settled
+    tau_true = np.array([trace["tau1_true"][k], trace["tau2_true"][k]])
+    tau_meas = np.array([trace["tau1_meas"][k], trace["tau2_meas"][k]])
+    scale = np.linalg.norm(expected)
+    assert np.linalg.norm(tau_true - expected) <= 0.01 * scale
+    assert np.linalg.norm(tau_meas - expected) <= 0.01 * scale
+    assert np.rad2deg(np.hypot(trace["q1"][k], trace["q2"][k])) < 0.1  # the arm is held
+
+
+def test_contact_point_is_on_the_side_the_hand_comes_from():
+    robot = load_robot("jaco2dof")
+    with World(robot) as world:
+        contact = world.contact_geometry(0.3, 90.0)  # a push to the right touches the left side
+        ((force, point, _),) = world.pushes_in_world([(contact, 10.0)])
+    assert force[1] == pytest.approx(-10.0)
+    assert point[1] == pytest.approx(robot.link_radius_m)
