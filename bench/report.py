@@ -59,7 +59,7 @@ def comparison_table(runs: list[dict[str, Any]], controllers: list[str]) -> str:
     table = [header1, header2, *rows]
     widths = [max(len(r[i]) for r in table) for i in range(len(header1))]
     lines = ["  ".join(cell.ljust(w) for cell, w in zip(r, widths, strict=True)).rstrip() for r in table]
-    lines.insert(2, "-" * len(lines[0]))
+    lines.insert(2, "-" * max(len(line) for line in lines))
     legend = (
         "delay_s: response - onset; force_N: push force at response; dir_cos: cosine of contact-point motion "
         "and force; none: no response; * confounded; ! run not ok; fm: false motion"

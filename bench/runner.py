@@ -117,9 +117,10 @@ class _EpisodeLoop:
             raise ValueError(f"{controller.name}: rate {rate} Hz does not divide the physics rate")
         self.n_samples = round(scenario.spec.duration * rate)
         pushes = scenario.spec.pushes
-        self.trace = Trace.allocate(
-            trace_columns(self.robot.dof, len(pushes), controller.extra_channels), self.n_samples
-        )
+        names = trace_columns(self.robot.dof, len(pushes), controller.extra_channels)
+        # One matrix, a row per sample; the trace's columns are views of it.
+        self._matrix = np.full((self.n_samples, len(names)), np.nan)
+        self.trace = Trace({name: self._matrix[:, i] for i, name in enumerate(names)})
         self.world = World(self.robot, gui=gui)
         # Force magnitudes of every push on the physics grid, computed once.
         t_phys = np.arange(self.n_samples * self.substeps) / PHYSICS_RATE_HZ
@@ -154,37 +155,35 @@ class _EpisodeLoop:
         self.lower = [lim.lower_rad - LIMIT_MARGIN_RAD for lim in self.robot.limits]
         self.upper = [lim.upper_rad + LIMIT_MARGIN_RAD for lim in self.robot.limits]
         self.speed_cap = [SPEED_FACTOR * lim.velocity_rad_s for lim in self.robot.limits]
-        self._columns = self.trace.columns
-        self._push_names = [
-            [
-                f"f{i}x",
-                f"f{i}y",
-                f"f{i}z",
-                f"p{i}x",
-                f"p{i}y",
-                f"p{i}z",
-                *[f"tau{j}_true_push{i}" for j in range(1, self.robot.dof + 1)],
-            ]
-            for i in range(len(pushes))
-        ]
-        for i in range(len(pushes)):  # forces and torques are 0 where a push does not act; points nan
-            for name in self._push_names[i][:3] + self._push_names[i][6:]:
-                self._columns[name][:] = 0.0
-        for name in ("fx", "fy", "fz"):
-            self._columns[name][:] = 0.0
+        columns = list(self.trace.columns)
         dof = self.robot.dof
-        self._names = {
-            key: [f"{key[0]}{i}{key[1]}" for i in range(1, dof + 1)]
-            for key in (
-                ("q", ""),
-                ("qd", ""),
-                ("q", "_ref"),
-                ("tau", "_true"),
-                ("tau", "_meas"),
-                ("tau", "_est"),
-                ("tau", "_cmd"),
+
+        def group(first: str) -> slice:
+            start = columns.index(first)
+            return slice(start, start + dof)
+
+        self._slices = {
+            key: group(first)
+            for key, first in (
+                ("q", "q1"),
+                ("qd", "qd1"),
+                ("q_ref", "q1_ref"),
+                ("tau_true", "tau1_true"),
+                ("tau_meas", "tau1_meas"),
+                ("tau_est", "tau1_est"),
+                ("tau_cmd", "tau1_cmd"),
             )
         }
+        self._push_slices = [
+            slice(columns.index(f"f{i}x"), columns.index(f"f{i}x") + 6 + dof) for i in range(len(pushes))
+        ]
+        self._extra_index = {name: columns.index(name) for name in controller.extra_channels}
+        self._rows = self._matrix
+        for i in range(len(pushes)):  # forces and torques are 0 where a push does not act; points nan
+            first = self._push_slices[i].start
+            self._rows[:, first : first + 3] = 0.0
+            self._rows[:, first + 6 : first + 6 + dof] = 0.0
+        self._rows[:, 1:4] = 0.0
 
     def close(self) -> None:
         self.world.close()
@@ -221,37 +220,33 @@ class _EpisodeLoop:
             raise ValueError(f"command values must be {self.robot.dof} finite numbers, got {command.values!r}")
 
     def _record(self, k: int, t: float, state, tau_meas, command: Command) -> None:
-        col = self._columns
-        names = self._names
-        dof = self.robot.dof
-        col["t"][k] = t
+        """Write sample k: one row of the trace matrix, by contiguous column groups."""
+        row = self._rows[k]
+        row[0] = t
         step = k * self.substeps
         active = [i for i in self._acting[k] if self._force_lists[i][step] != 0.0]
-        total_tau = np.zeros(dof)
         if active:
             truths = self.world.pushes_in_world([(self.contacts[i], self._force_lists[i][step]) for i in active])
-            total_f = np.zeros(3)
             for i, (force, point, tau) in zip(active, truths, strict=True):
-                total_f += force
-                total_tau += tau
-                for name, value in zip(self._push_names[i], [*force, *point, *tau], strict=True):
-                    col[name][k] = value
-            point = truths[0][1]  # where several act, the lowest index's contact point
-            for name, value in zip(("fx", "fy", "fz", "px", "py", "pz"), [*total_f, *point], strict=True):
-                col[name][k] = value
-        est = command.tau_est_nm
-        is_torque = command.kind == "joint_torque"
-        for j in range(dof):
-            col[names["q", ""][j]][k] = state.q_rad[j]
-            col[names["qd", ""][j]][k] = state.qdot_rad_s[j]
-            col[names["tau", "_true"][j]][k] = total_tau[j]
-            col[(names["tau", "_cmd"] if is_torque else names["q", "_ref"])[j]][k] = command.values[j]
-            if tau_meas is not None:
-                col[names["tau", "_meas"][j]][k] = tau_meas[j]
-            if est is not None:
-                col[names["tau", "_est"][j]][k] = est[j]
+                row[self._push_slices[i]] = [*force, *point, *tau]
+            if len(truths) == 1:
+                row[1:4] = truths[0][0]
+                row[self._slices["tau_true"]] = truths[0][2]
+            else:
+                row[1:4] = np.sum([force for force, _, _ in truths], axis=0)
+                row[self._slices["tau_true"]] = np.sum([tau for _, _, tau in truths], axis=0)
+            row[4:7] = truths[0][1]  # where several act, the lowest index's contact point
+        else:
+            row[self._slices["tau_true"]] = 0.0
+        row[self._slices["q"]] = state.q_rad
+        row[self._slices["qd"]] = state.qdot_rad_s
+        row[self._slices["tau_cmd" if command.kind == "joint_torque" else "q_ref"]] = command.values
+        if tau_meas is not None:
+            row[self._slices["tau_meas"]] = tau_meas
+        if command.tau_est_nm is not None:
+            row[self._slices["tau_est"]] = command.tau_est_nm
         for name, value in command.extras.items():
-            col[name][k] = value
+            row[self._extra_index[name]] = value
 
     def _guard(self, state, t: float) -> None:
         """End the run as diverged on a non-finite state, a joint beyond its limits or far too fast."""

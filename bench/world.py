@@ -113,7 +113,8 @@ class World:
         self._increment = [min(max(w, -lim), lim) for w, lim in zip(wanted, self._step_limit, strict=True)]
         # Land exactly on a reachable reference (no rounding drift); a speed-limited one is approached.
         self._landing = reference if self._increment == wanted else None
-        self._steps_left = steps
+        # A held reference needs no motor update: the motors keep their target until changed.
+        self._steps_left = 0 if reference == self._target else steps
 
     def advance(self, pushes: list[tuple[ContactGeometry, list[float]]], first_step: int, n_steps: int) -> None:
         """Run n_steps physics steps from physics step index first_step: each advances the motors'

@@ -11,9 +11,9 @@ import numpy as np
 from scipy.linalg import expm
 
 
-def soft_deadband(tau: np.ndarray, width: float) -> np.ndarray:
+def soft_deadband(tau: np.ndarray, width: float) -> list[float]:
     """Shrink toward zero by width: 0 inside [-width, width], continuous outside (no jump at the edge)."""
-    return np.sign(tau) * np.maximum(np.abs(tau) - width, 0.0)
+    return [x - width if x > width else (x + width if x < -width else 0.0) for x in np.asarray(tau).tolist()]
 
 
 class AdmittanceLaw:
@@ -51,7 +51,7 @@ class AdmittanceLaw:
         self.e = [0.0] * len(self.theta0)
         self.edot = [0.0] * len(self.theta0)
 
-    def step(self, tau_nm: np.ndarray) -> np.ndarray:
+    def step(self, tau_nm: np.ndarray | list[float]) -> np.ndarray:
         """Advance one period with tau held; return the clamped joint reference theta_0 + e."""
         (a00, a01), (a10, a11) = self.ad
         b0, b1 = self.bd

@@ -68,8 +68,8 @@ class TorqueSensor:
         self._rng = rng
         self._period_s = 1.0 / profile.rate_hz
         self._delay_samples = round(profile.delay_s * profile.rate_hz)
-        self._history: deque[np.ndarray] = deque(maxlen=self._delay_samples + 1)
-        self._bias = rng.normal(0.0, profile.bias_std_nm, dof) if profile.bias_std_nm > 0 else np.zeros(dof)
+        self._history: deque[list[float]] = deque(maxlen=self._delay_samples + 1)
+        self._bias = (rng.normal(0.0, profile.bias_std_nm, dof) if profile.bias_std_nm > 0 else np.zeros(dof)).tolist()
         self._drift_step_nm = profile.bias_drift_nm_per_sqrt_s * np.sqrt(self._period_s)
         self._next_sample_t = 0.0
         self._reading = np.zeros(dof)
@@ -83,11 +83,14 @@ class TorqueSensor:
 
     def _sample(self, raw_nm: np.ndarray) -> np.ndarray:
         p = self.profile
-        self._history.append(np.array(raw_nm, dtype=float))
+        self._history.append(raw_nm.tolist())
         delayed = self._history[0]  # the oldest kept sample: delay_samples periods ago (or the first)
-        drift, noise = self._rng.standard_normal((2, self.dof))  # one draw per sample, always the same count
-        self._bias = self._bias + self._drift_step_nm * drift
-        value = delayed + self._bias + p.noise_std_nm * noise
-        if p.quantum_nm > 0:
-            value = np.round(value / p.quantum_nm) * p.quantum_nm
-        return value
+        draws = self._rng.standard_normal(2 * self.dof).tolist()  # the same count per sample, always
+        out = []
+        for j in range(self.dof):  # plain floats: a handful of joints, per sample
+            self._bias[j] += self._drift_step_nm * draws[j]
+            value = delayed[j] + self._bias[j] + p.noise_std_nm * draws[self.dof + j]
+            if p.quantum_nm > 0:
+                value = round(value / p.quantum_nm) * p.quantum_nm
+            out.append(value)
+        return np.array(out)

@@ -1,6 +1,6 @@
 """Speed as ratios against a baseline measured in the same run (README, "Speed").
 
-Run with `pytest tests/test_benchmarks.py --benchmark-enable --benchmark-only`; `.ci/run` prints the
+Run with `pytest benchmarks --benchmark-only`; `.ci/run` prints the
 ratio and PASS/FAIL against the bound without failing CI on timing noise.
 """
 
