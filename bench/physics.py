@@ -144,15 +144,14 @@ class Physics:
         return self._joints[joint]
 
     # -- commands --------------------------------------------------------------------------------
-    def configure_position_motors(self, max_torque_nm: list[float], kp: float, kd: float) -> None:
-        """Effort limits and gains of the position motors, for set_position_targets."""
-        n = len(self._joints)
-        self._motor_args = (self._body, self._joints, pybullet.POSITION_CONTROL)
-        self._motor_kwargs = {"forces": list(max_torque_nm), "positionGains": [kp] * n, "velocityGains": [kd] * n}
+    def configure_velocity_motors(self, max_torque_nm: list[float]) -> None:
+        """Effort limits of the joints' velocity motors, for set_velocity_targets."""
+        self._motor_args = (self._body, self._joints, pybullet.VELOCITY_CONTROL)
+        self._motor_kwargs = {"forces": list(max_torque_nm)}
 
-    def set_position_targets(self, q_rad: list[float]) -> None:
-        """Position motor references (they persist until changed); a hot path, so a list in."""
-        self._client.setJointMotorControlArray(*self._motor_args, targetPositions=q_rad, **self._motor_kwargs)
+    def set_velocity_targets(self, qdot_rad_s: list[float]) -> None:
+        """Velocity motor targets (they persist until changed), each motor limited to its effort."""
+        self._client.setJointMotorControlArray(*self._motor_args, targetVelocities=qdot_rad_s, **self._motor_kwargs)
 
     def apply_link_force(self, link: int, force_local: list[float], point_from_com_local: list[float]) -> None:
         """A force for the next step only, in the link's COM frame (LINK_FRAME: turns with the link)."""
@@ -168,6 +167,11 @@ class Physics:
                 self._body, _dof_list(q, self._joints), _dof_list(qdot, self._joints), _dof_list(qddot, self._joints)
             )
         )
+
+    def gravity_torque(self, q: np.ndarray) -> np.ndarray:
+        """Inverse dynamics at zero velocity and acceleration: the torque that holds q against gravity."""
+        zero = [0.0] * len(self._joints)
+        return np.array(self._client.calculateInverseDynamics(self._body, _dof_list(q, self._joints), zero, zero))
 
     def _check_link(self, link: int) -> None:
         if self._body is None or not 0 <= link < self._num_joints:

@@ -20,11 +20,11 @@ class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
 
-class PositionMotor(_Strict):
-    """Gains of PyBullet's position motor, standing in for the Jaco firmware's joint position loop."""
+class PositionLoop(_Strict):
+    """The firmware's joint position loop: every control period it sets each motor's speed to
+    gain * (reference - position) / period (gain 1: the reference is reached within the period)."""
 
-    position_gain: float = Field(gt=0, le=1)
-    velocity_gain: float = Field(gt=0, le=2)
+    gain: float = Field(gt=0, le=1)
 
 
 class JointLimits(_Strict):
@@ -46,7 +46,7 @@ class RobotDescriptor(_Strict):
     link_radius_m: float = Field(gt=0)
     skin_section_m: tuple[float, float] | None = Field(None, strict=False)
     initial_q: tuple[float, ...] = Field(strict=False)
-    position_motor: PositionMotor
+    position_loop: PositionLoop
     sensors: tuple[str, ...] = Field((), strict=False)
     # Filled from the URDF when loaded, not written in the descriptor.
     directory: str = Field(default="", exclude=True)

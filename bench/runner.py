@@ -208,7 +208,7 @@ class _EpisodeLoop:
             self._check_command(command)
         except Exception as exc:
             raise ControllerFailed(f"controller {self.controller.name} failed at t = {t:.2f} s") from exc
-        self.world.hold(command.values, self.substeps)
+        self.world.hold(command.values, state.q_rad, 1.0 / self.controller.rate_hz)
         self._record(k, t, state, tau_meas, command)
         pushes = [(self.contacts[i], self._force_lists[i]) for i in self._acting[k]]
         self.world.advance(pushes, k * self.substeps, self.substeps)
@@ -216,7 +216,8 @@ class _EpisodeLoop:
     def _check_command(self, command: Command) -> None:
         if command.kind != self.controller.command_kind:
             raise TypeError(f"command kind {command.kind!r}, declared {self.controller.command_kind!r}")
-        if command.values.shape != (self.robot.dof,) or not np.all(np.isfinite(command.values)):
+        values = command.values
+        if values.shape != (self.robot.dof,) or not all(math.isfinite(v) for v in values.tolist()):
             raise ValueError(f"command values must be {self.robot.dof} finite numbers, got {command.values!r}")
 
     def _record(self, k: int, t: float, state, tau_meas, command: Command) -> None:

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bench.physics import PHYSICS_RATE_HZ, JointStates, Physics
+from bench.physics import JointStates, Physics
 from bench.pushes import direction_in_link_frame
 from bench.robot import RobotDescriptor
 
@@ -45,14 +45,9 @@ class World:
         self.max_speed_rad_s = np.array([lim.velocity_rad_s for lim in robot.limits])
         initial = [float(q) for q in robot.initial_q]
         self.physics.reset_joints(np.array(initial))
-        motor = robot.position_motor
-        self.physics.configure_position_motors(self.max_torque_nm.tolist(), motor.position_gain, motor.velocity_gain)
-        self._step_limit = (self.max_speed_rad_s / PHYSICS_RATE_HZ).tolist()
-        self._target = list(initial)  # the motors' current (interpolated) reference
-        self._increment = [0.0] * robot.dof
-        self._landing: list[float] | None = None
-        self._steps_left = 0
-        self.physics.set_position_targets(self._target)
+        self.physics.configure_velocity_motors(self.max_torque_nm.tolist())
+        self._speed_limits = self.max_speed_rad_s.tolist()
+        self.physics.set_velocity_targets([0.0] * robot.dof)  # holds still until the first reference
 
     def close(self) -> None:
         self.physics.close()
@@ -97,48 +92,36 @@ class World:
 
     def gravity_torque(self, q_rad: np.ndarray) -> np.ndarray:
         """g(q): the torque that holds the arm still against gravity (inverse dynamics, zero motion)."""
-        zero = np.zeros(self.robot.dof)
-        return self.physics.inverse_dynamics(q_rad, zero, zero)
+        return self.physics.gravity_torque(q_rad)
 
-    def hold(self, q_ref_rad: np.ndarray, over_steps: int) -> None:
-        """A new joint reference, reached by linear interpolation over the next physics steps.
-
-        Like the Jaco firmware's 1 kHz joint loop under 10 ms references (paper II-A): the motor target
-        moves smoothly (a 100 Hz staircase makes the motor torque, and so the torque sensor, jitter by
-        several N m), and never faster than the joint's velocity limit.
-        """
-        steps = max(1, over_steps)
-        reference = np.asarray(q_ref_rad, dtype=float).tolist()
-        wanted = [(r - t) / steps for r, t in zip(reference, self._target, strict=True)]
-        self._increment = [min(max(w, -lim), lim) for w, lim in zip(wanted, self._step_limit, strict=True)]
-        # Land exactly on a reachable reference (no rounding drift); a speed-limited one is approached.
-        self._landing = reference if self._increment == wanted else None
-        # A held reference needs no motor update: the motors keep their target until changed.
-        self._steps_left = 0 if reference == self._target else steps
+    def hold(self, q_ref_rad: np.ndarray, q_now_rad: np.ndarray, period_s: float) -> None:
+        """Hold a joint reference for the next control period, as the Jaco firmware does (paper II-A:
+        position control every 10 ms, the motor speeds set by the arm's own controller): each motor's
+        speed becomes gain * (q_ref - q) / period, within the velocity limit, the motor limited to its
+        effort. PyBullet's velocity motor is stiff, so the reference is held against pushes and gravity,
+        and the motor torque is smooth over the period (a position-motor target stepped every 10 ms
+        makes it jerk, and the torque sensor read ~10% high)."""
+        gain = self.robot.position_loop.gain / period_s
+        speeds = [
+            min(max(gain * (r - q), -limit), limit)
+            for r, q, limit in zip(
+                np.asarray(q_ref_rad, dtype=float).tolist(), q_now_rad.tolist(), self._speed_limits, strict=True
+            )
+        ]
+        self.physics.set_velocity_targets(speeds)
 
     def advance(self, pushes: list[tuple[ContactGeometry, list[float]]], first_step: int, n_steps: int) -> None:
-        """Run n_steps physics steps from physics step index first_step: each advances the motors'
-        interpolated target, applies every acting push (its force list indexed by step), then steps."""
-        physics = self.physics
-        apply_force = physics.apply_link_force
+        """Run n_steps physics steps from physics step index first_step, applying every acting push
+        (its force list indexed by step) before each."""
+        step_simulation = self.physics.step
+        apply_force = self.physics.apply_link_force
         link = self.link
         for step in range(first_step, first_step + n_steps):
-            if self._steps_left > 0:
-                self._steps_left -= 1
-                if self._steps_left == 0 and self._landing is not None:
-                    self._target = self._landing
-                else:
-                    self._target = [t + i for t, i in zip(self._target, self._increment, strict=True)]
-                physics.set_position_targets(self._target)
             for contact, forces in pushes:
                 force_n = forces[step]
                 if force_n != 0.0:
                     apply_force(link, [force_n * d for d in contact.direction_list], contact.point_from_com)
-            physics.step()
-
-    @property
-    def motor_target_rad(self) -> np.ndarray:
-        return np.array(self._target)
+            step_simulation()
 
 
 def _rotation_rows(q: tuple[float, float, float, float]) -> tuple[tuple[float, float, float], ...]:

@@ -9,7 +9,6 @@ link_length_m: 0.41                        # paper's l
 link_radius_m: 0.04                        # circumference ~0.25 m, the skin sheet's 250 mm side
 skin_section_m: [0.09, 0.41]               # skin-covered part of the link, 320 mm (paper II-B)
 initial_q: [0.0, 0.0]                      # rad
-position_motor:                            # the firmware's joint position loop (ASSUMPTIONS, see README)
-  position_gain: 0.2
-  velocity_gain: 1.0
+position_loop:                             # the firmware's position loop over motor speed (see README)
+  gain: 1.0                                # ASSUMPTION: deadbeat, the reference is reached in 10 ms
 sensors: [joint_torque]

@@ -90,3 +90,22 @@ def test_contact_point_is_on_the_side_the_hand_comes_from():
         ((force, point, _),) = world.pushes_in_world([(contact, 10.0)])
     assert force[1] == pytest.approx(-10.0)
     assert point[1] == pytest.approx(robot.link_radius_m)
+
+
+def test_torque_reading_stays_honest_while_the_arm_yields(write_scenario):
+    """The position loop must not corrupt the motor-torque reading when the reference moves."""
+    path = write_scenario(
+        """duration: 3.0
+sensors: {torque: ideal}
+pushes:
+  - {start: 0.2, duration: 2.8, peak: 30.0, profile: step, location: 0.41, direction: right}
+"""
+    )
+    result = run_episode(load_scenario(path), "admittance")
+    assert result.status == "ok", result.error
+    trace = result.trace
+    moving = (trace.t > 1.0) & (trace.t < 2.9)
+    assert np.rad2deg(np.abs(trace["qd1"][moving])).min() > 5.0  # it yields steadily
+    tau_true = trace["tau1_true"][moving]
+    tau_meas = trace["tau1_meas"][moving]
+    assert np.max(np.abs(tau_meas - tau_true)) <= 0.02 * np.max(np.abs(tau_true))
