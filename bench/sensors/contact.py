@@ -1,0 +1,93 @@
+"""The contact patch of a push on the link's skin-covered section, in sheet coordinates.
+
+Shared by the skin sensors (the EIT sheet here; a taxel array can use the same patches). The sheet is
+wrapped round the link with u along the link (0 at the start of the skin-covered section) and v around
+it, its seam along the underside: v is the contact point's angle measured from the underside, clockwise
+as seen from the shoulder looking toward the tip, scaled to the sheet's width. A push in direction
+theta (clockwise from up) touches the side opposite to it, so its contact point sits at v = theta / 360
+of the width. The patch is a disc of the push's contact_radius; pressure = force / (pi r^2).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class SheetGeometry:
+    """Where the sheet lies on the link: the covered section along it and the sheet's size."""
+
+    start_m: float  # link coordinate where the sheet starts (u = 0)
+    length_m: float  # along the link
+    width_m: float  # around the link (the circumference it wraps)
+
+    def to_sheet(self, location_m: float, direction_deg: float) -> tuple[float, float]:
+        """(u, v) of a push's contact point; u may fall outside [0, length] (off the sheet)."""
+        return location_m - self.start_m, (direction_deg % 360.0) / 360.0 * self.width_m
+
+
+@dataclass(frozen=True)
+class Patch:
+    """One contact patch on the sheet: centre (u, v), radius and pressure."""
+
+    u_m: float
+    v_m: float
+    radius_m: float
+    pressure_pa: float
+
+    @classmethod
+    def of_push(
+        cls, sheet: SheetGeometry, location_m: float, direction_deg: float, force_n: float, radius_m: float
+    ) -> Patch:
+        u, v = sheet.to_sheet(location_m, direction_deg)
+        return cls(u, v, radius_m, force_n / (math.pi * radius_m**2))
+
+    def images(self, sheet: SheetGeometry) -> list[tuple[float, float]]:
+        """Centres to test coverage with: the patch itself, and its copies across the seam if it
+        crosses it (a patch over the seam is split across both edges of the sheet)."""
+        centres = [(self.u_m, self.v_m)]
+        if self.v_m - self.radius_m < 0.0:
+            centres.append((self.u_m, self.v_m + sheet.width_m))
+        if self.v_m + self.radius_m > sheet.width_m:
+            centres.append((self.u_m, self.v_m - sheet.width_m))
+        return centres
+
+    def touches(self, sheet: SheetGeometry) -> bool:
+        """Whether any part of the patch lies on the sheet (along the link; around, it always does)."""
+        return -self.radius_m < self.u_m < sheet.length_m + self.radius_m
+
+
+class CoverageModel:
+    """Fraction of each mesh element's area that a disc covers, from fixed sample points per element.
+
+    Each triangle carries the same n sample points (barycentric, a regular sub-grid); the covered fraction
+    is the share of its points inside the disc. Exact area weighting would need polygon clipping; with
+    21 points the fraction's error is a few percent of an element, far below a patch's size.
+    """
+
+    def __init__(self, nodes: np.ndarray, elements: np.ndarray, points_per_side: int = 6):
+        corners = nodes[elements]  # (n_elem, 3, 2)
+        weights = np.array(
+            [(i, j, points_per_side - 1 - i - j) for i in range(points_per_side) for j in range(points_per_side - i)],
+            dtype=float,
+        )
+        weights = (weights + 1.0 / 3.0) / (points_per_side - 1 + 1.0)  # strictly inside the triangle
+        weights /= weights.sum(axis=1, keepdims=True)
+        self.points = np.einsum("pk,ekd->epd", weights, corners)  # (n_elem, n_points, 2)
+        self.centres = corners.mean(axis=1)
+        self.reach = np.max(np.linalg.norm(corners - self.centres[:, None, :], axis=2), axis=1)
+
+    def fractions(self, centre: tuple[float, float], radius_m: float) -> tuple[np.ndarray, np.ndarray]:
+        """(element indices, covered fractions in (0, 1]) of one disc."""
+        du = self.centres[:, 0] - centre[0]
+        dv = self.centres[:, 1] - centre[1]
+        near = np.flatnonzero(du * du + dv * dv <= (radius_m + self.reach) ** 2)
+        if near.size == 0:
+            return near, np.zeros(0)
+        offsets = self.points[near] - np.asarray(centre)
+        inside = np.mean(np.einsum("epd,epd->ep", offsets, offsets) <= radius_m**2, axis=1)
+        keep = inside > 0.0
+        return near[keep], inside[keep]

@@ -1,0 +1,474 @@
+"""Forward model of the EIT skin: its finite-element mesh, pyEIT's reference solver, and an exact fast update.
+
+What: the skin of Pugach et al. II-B is one conductive sheet (Velostat), a rectangle 320 mm along the robot link
+(u) by 250 mm around it (v), with 16 point electrodes equally spaced along its perimeter. Adjacent current injection
+and adjacent voltage measurement give 16 x 13 = 208 voltages a frame. Pressing the sheet raises its local
+conductivity; the touch model (another module) says which elements a contact covers and their new conductivity,
+and this module turns that into the 208 voltages.
+
+Why two solvers: `FullSolver` is pyEIT's own FEM (the reference, one sparse solve per excitation, tens of ms).
+`FastSolver` reproduces pyEIT's assembly exactly (same element stiffness `calculate_ke`, same `assemble`, same
+reference-node handling, same excitation vectors and measurement pairs) and updates the precomputed no-touch
+solution with the exact low-rank (Woodbury, push-through form) correction for the touched elements' nodes only.
+It is not a linearisation: it equals pyEIT's result to rounding for any conductivity change, at a cost of small
+dense m x m operations (m = nodes of the touched elements) instead of a full solve, so the simulation can afford
+one frame per control period.
+
+Cache: the mesh and FastSolver's precomputation (~1 s together) are stored as .npz files under
+bench.cache.cache_dir(), keyed by what they depend on, written atomically; unreadable or mismatched files are rebuilt.
+
+Conventions: SI units; sheet coordinates (u, v) in metres, u in [0, SHEET_LENGTH_M], v in [0, SHEET_WIDTH_M];
+electrodes are nodes 0..15, counter-clockwise from the corner (0, 0); the 208 values are ordered as pyEIT 1.2.4's
+`solve_eit` returns them (excitation-major, then that excitation's 13 measurement pairs).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import tempfile
+from dataclasses import dataclass
+from fractions import Fraction
+from functools import cached_property
+from importlib.metadata import version as _dist_version
+from pathlib import Path
+
+import numpy as np
+import scipy
+from pyeit.eit import protocol as pyeit_protocol
+from pyeit.eit.fem import EITForward, assemble, calculate_ke
+from pyeit.mesh import PyEITMesh
+from pyeit.mesh import distmesh as pyeit_distmesh
+from pyeit.mesh import shape as pyeit_shape
+from pyeit.mesh.utils import check_order
+
+from bench.cache import cache_dir
+
+SHEET_LENGTH_M = 0.32  # along the link (u); Pugach et al. II-B
+SHEET_WIDTH_M = 0.25  # around the link (v); Pugach et al. II-B
+N_ELECTRODES = 16  # equally spaced along the perimeter; Pugach et al. II-B
+N_MEASUREMENTS = 208  # 16 adjacent excitations x 13 adjacent measurements not touching an injecting electrode
+
+# Assumption: conductivities are in a normalised unit with the untouched sheet at 1.0. Voltages scale with
+# 1 / baseline (for unit injected current), so only ratios new/baseline matter to the touch model. The physical scale
+# would be the Velostat's volume resistivity, ~500 ohm.cm (Pugach et al.), i.e. a conductivity of ~0.2 S/m.
+BASELINE_CONDUCTIVITY = 1.0
+VELOSTAT_VOLUME_RESISTIVITY_OHM_M = 5.0  # ~500 ohm.cm, the paper's figure; documentation of scale only, unused
+
+DEFAULT_TARGET_ELEMENTS = 1750
+MESH_SEED = 20160  # assumption: any fixed seed; distmesh's random rejection step draws from numpy's global state
+_MESH_AREA_FACTOR = 2.2  # empirical: distmesh on this sheet gives ~ 2.2 * area / h0^2 triangles
+_MESH_FORMAT = 1  # bump when the meshing recipe changes, so cached meshes are rebuilt
+_SOLVER_FORMAT = 1  # bump when FastSolver's cached arrays change meaning
+
+PYEIT_VERSION = _dist_version("pyeit")
+
+
+def _exact_dims() -> tuple[Fraction, Fraction]:
+    """The sheet's sides as exact fractions, so electrode positions (two fall on corners) have no rounding drift."""
+    return Fraction(str(SHEET_LENGTH_M)), Fraction(str(SHEET_WIDTH_M))
+
+
+def _perimeter_point(s: Fraction) -> tuple[float, float]:
+    """The point at arc length s (exact) along the perimeter, counter-clockwise from the corner (0, 0)."""
+    length, width = _exact_dims()
+    if s <= length:
+        u, v = s, Fraction(0)
+    elif s <= length + width:
+        u, v = length, s - length
+    elif s <= 2 * length + width:
+        u, v = 2 * length + width - s, width
+    else:
+        u, v = Fraction(0), 2 * length + 2 * width - s
+    return float(u), float(v)
+
+
+def electrode_positions() -> np.ndarray:
+    """(16, 2) electrode coordinates, m: equally spaced along the perimeter, counter-clockwise from (0, 0)."""
+    length, width = _exact_dims()
+    spacing = 2 * (length + width) / N_ELECTRODES
+    return np.array([_perimeter_point(k * spacing) for k in range(N_ELECTRODES)], dtype=np.float64)
+
+
+def _fixed_points() -> np.ndarray:
+    """distmesh's fixed points: the 16 electrodes first, then the sheet corners that are not already electrodes."""
+    electrodes = electrode_positions()
+    corners = np.array([[0.0, 0.0], [SHEET_LENGTH_M, 0.0], [SHEET_LENGTH_M, SHEET_WIDTH_M], [0.0, SHEET_WIDTH_M]])
+    is_electrode = (np.abs(corners[:, None, :] - electrodes[None, :, :]).max(axis=2) == 0.0).any(axis=1)
+    return np.vstack([electrodes, corners[~is_electrode]])
+
+
+@dataclass(frozen=True, eq=False)
+class SkinMesh:
+    """Triangle mesh of the skin sheet; immutable (arrays are read-only) so its fingerprint can key caches."""
+
+    nodes: np.ndarray  # (n_nodes, 2) sheet coordinates (u, v), m; the first 16 nodes are the electrodes
+    elements: np.ndarray  # (n_elem, 3) node indices, counter-clockwise
+    electrode_nodes: np.ndarray  # (16,) node index of each electrode (0..15)
+
+    def __post_init__(self) -> None:
+        """Store read-only, canonical-dtype copies so the mesh cannot change under a cache key."""
+        for name, dtype in (("nodes", np.float64), ("elements", np.int64), ("electrode_nodes", np.int64)):
+            array = np.array(getattr(self, name), dtype=dtype, order="C", copy=True)
+            array.setflags(write=False)
+            object.__setattr__(self, name, array)
+        if self.nodes.ndim != 2 or self.nodes.shape[1] != 2:
+            raise ValueError(f"nodes must be (n_nodes, 2), got {self.nodes.shape}")
+        if self.elements.ndim != 2 or self.elements.shape[1] != 3:
+            raise ValueError(f"elements must be (n_elem, 3), got {self.elements.shape}")
+        if self.electrode_nodes.shape != (N_ELECTRODES,):
+            raise ValueError(f"electrode_nodes must be ({N_ELECTRODES},), got {self.electrode_nodes.shape}")
+
+    @property
+    def n_nodes(self) -> int:
+        """Number of mesh nodes."""
+        return int(self.nodes.shape[0])
+
+    @property
+    def n_elements(self) -> int:
+        """Number of triangles."""
+        return int(self.elements.shape[0])
+
+    @cached_property
+    def element_centers(self) -> np.ndarray:
+        """(n_elem, 2) triangle centroids, m: where the touch model tests whether a contact covers an element."""
+        centers = self.nodes[self.elements].mean(axis=1)
+        centers.setflags(write=False)
+        return centers
+
+    @cached_property
+    def element_areas(self) -> np.ndarray:
+        """(n_elem,) triangle areas, m^2 (positive: elements are counter-clockwise)."""
+        p = self.nodes[self.elements]
+        e1, e2 = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
+        areas = 0.5 * (e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+        areas.setflags(write=False)
+        return areas
+
+    def fingerprint(self) -> str:
+        """Stable SHA-256 hex digest of nodes + elements (+ electrodes), for cache keys."""
+        h = hashlib.sha256(b"touchbench.SkinMesh/1")
+        for array, dtype in ((self.nodes, "<f8"), (self.elements, "<i8"), (self.electrode_nodes, "<i8")):
+            h.update(repr(array.shape).encode())
+            h.update(np.ascontiguousarray(array, dtype=dtype).tobytes())
+        return h.hexdigest()
+
+
+def _snap_to_boundary(nodes: np.ndarray, tol: float) -> np.ndarray:
+    """Put nodes that distmesh left within tol of a sheet edge exactly on it (its projection is only ~1e-10 m)."""
+    nodes = nodes.copy()
+    for axis, side in ((0, SHEET_LENGTH_M), (1, SHEET_WIDTH_M)):
+        nodes[np.abs(nodes[:, axis]) <= tol, axis] = 0.0
+        nodes[np.abs(nodes[:, axis] - side) <= tol, axis] = side
+    return nodes
+
+
+def _drop_unused_nodes(nodes: np.ndarray, elements: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Remove nodes no triangle uses (they would make the stiffness matrix singular), keeping node order."""
+    used = np.zeros(len(nodes), dtype=bool)
+    used[elements.ravel()] = True
+    if used.all():
+        return nodes, elements
+    new_index = np.cumsum(used) - 1
+    return nodes[used], new_index[elements]
+
+
+def _check_mesh(nodes: np.ndarray, elements: np.ndarray) -> None:
+    """Raise ValueError unless the mesh is a valid conforming triangulation of the sheet with our electrodes."""
+    if not np.array_equal(nodes[:N_ELECTRODES], electrode_positions()):
+        raise ValueError("the first 16 nodes are not the electrode positions")
+    if not np.isfinite(nodes).all():
+        raise ValueError("non-finite node coordinates")
+    if nodes[:, 0].min() < 0 or nodes[:, 1].min() < 0:
+        raise ValueError("nodes outside the sheet")
+    if nodes[:, 0].max() > SHEET_LENGTH_M or nodes[:, 1].max() > SHEET_WIDTH_M:
+        raise ValueError("nodes outside the sheet")
+    if elements.min() < 0 or elements.max() >= len(nodes):
+        raise ValueError("element node index out of range")
+    if np.unique(elements.ravel()).size != len(nodes):
+        raise ValueError("some nodes belong to no element")
+    p = nodes[elements]
+    e1, e2 = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
+    areas = 0.5 * (e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+    if areas.min() <= 0:
+        raise ValueError("an element is not counter-clockwise or is degenerate")
+    if not np.isclose(areas.sum(), SHEET_LENGTH_M * SHEET_WIDTH_M, rtol=1e-9, atol=0.0):
+        raise ValueError(f"elements cover {areas.sum()} m^2, not the sheet's {SHEET_LENGTH_M * SHEET_WIDTH_M}")
+    edges = np.sort(elements[:, [[0, 1], [1, 2], [2, 0]]].reshape(-1, 2), axis=1)
+    unique_edges, counts = np.unique(edges, axis=0, return_counts=True)
+    if counts.max() > 2:
+        raise ValueError("non-manifold edge")
+    boundary = nodes[unique_edges[counts == 1]]  # (n_b, 2 ends, 2 coords)
+    same_u = (boundary[:, 0, 0] == boundary[:, 1, 0]) & np.isin(boundary[:, 0, 0], [0.0, SHEET_LENGTH_M])
+    same_v = (boundary[:, 0, 1] == boundary[:, 1, 1]) & np.isin(boundary[:, 0, 1], [0.0, SHEET_WIDTH_M])
+    if not (same_u | same_v).all():
+        raise ValueError("a boundary edge is not on the sheet's perimeter")
+
+
+def _distmesh_sheet(target_elements: int) -> tuple[np.ndarray, np.ndarray]:
+    """Run pyEIT's distmesh on the sheet with a fixed seed, restoring numpy's global random state afterwards."""
+    h0 = float(np.sqrt(_MESH_AREA_FACTOR * SHEET_LENGTH_M * SHEET_WIDTH_M / target_elements))
+    corner_lo, corner_hi = [0.0, 0.0], [SHEET_LENGTH_M, SHEET_WIDTH_M]
+
+    def sheet_distance(points: np.ndarray) -> np.ndarray:
+        """Signed distance to the sheet's rectangle (pyEIT's vectorised rectangle; negative inside)."""
+        return pyeit_shape.rectangle(points, p1=corner_lo, p2=corner_hi)
+
+    saved_state = np.random.get_state()
+    try:
+        np.random.seed(MESH_SEED)
+        nodes, elements = pyeit_distmesh.build(
+            sheet_distance, pyeit_shape.area_uniform, pfix=_fixed_points(), bbox=[corner_lo, corner_hi], h0=h0
+        )
+    finally:
+        np.random.set_state(saved_state)
+    nodes = _snap_to_boundary(np.asarray(nodes, dtype=np.float64), tol=1e-3 * h0)
+    elements = check_order(nodes, np.array(elements, dtype=np.int64))
+    nodes, elements = _drop_unused_nodes(nodes, elements)
+    return nodes, np.ascontiguousarray(elements, dtype=np.int64)
+
+
+def _mesh_cache_key(target_elements: int) -> str:
+    """What a cached mesh depends on: recipe, size, seed, and the libraries distmesh's result depends on."""
+    parts = (_MESH_FORMAT, target_elements, MESH_SEED, PYEIT_VERSION, np.__version__, scipy.__version__)
+    return hashlib.sha256(repr(parts).encode()).hexdigest()
+
+
+def _write_npz_atomic(path: Path, arrays: dict[str, np.ndarray]) -> None:
+    """Write an .npz so readers see either the old file or the whole new one (temp file in the same dir + replace)."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as handle:
+            np.savez(handle, **arrays)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _load_npz(path: Path, key: str, names: tuple[str, ...]) -> dict[str, np.ndarray] | None:
+    """The named arrays of a cache file if it exists, is readable (zip CRCs checked) and carries key; else None."""
+    try:
+        with open(path, "rb") as handle, np.load(handle, allow_pickle=False) as data:
+            if not hasattr(data, "files") or str(data["key"]) != key:
+                return None
+            return {name: np.array(data[name]) for name in names}
+    except Exception:  # missing, truncated, corrupt, or written by other code: rebuild, never trust
+        return None
+
+
+def build_mesh(target_elements: int = DEFAULT_TARGET_ELEMENTS, *, cache: bool = True) -> SkinMesh:
+    """Mesh the sheet with pyEIT's distmesh (electrodes fixed as the first nodes), deterministically; cached on disk.
+
+    target_elements sets distmesh's edge length h0 from an empirical area factor; the result is within ~5% of it
+    (default: 1758 triangles, 939 nodes with numpy 2.4 / scipy 1.17). cache=False neither reads nor writes the cache.
+    """
+    if int(target_elements) < 100:
+        raise ValueError("target_elements must be at least 100")
+    target_elements = int(target_elements)
+    key = _mesh_cache_key(target_elements)
+    path = cache_dir() / f"eit_mesh_{key[:16]}.npz" if cache else None
+    if path is not None:
+        loaded = _load_npz(path, key, ("nodes", "elements"))
+        if loaded is not None:
+            try:
+                nodes = loaded["nodes"].astype(np.float64)
+                elements = loaded["elements"].astype(np.int64)
+                _check_mesh(nodes, elements)
+                return SkinMesh(nodes=nodes, elements=elements, electrode_nodes=np.arange(N_ELECTRODES))
+            except (ValueError, IndexError):
+                pass  # a mismatched or damaged mesh is rebuilt below
+    nodes, elements = _distmesh_sheet(target_elements)
+    _check_mesh(nodes, elements)
+    if path is not None:
+        _write_npz_atomic(path, {"key": np.array(key), "nodes": nodes, "elements": elements})
+    return SkinMesh(nodes=nodes, elements=elements, electrode_nodes=np.arange(N_ELECTRODES))
+
+
+def protocol_208() -> pyeit_protocol.PyEITProtocol:
+    """pyEIT's adjacent-drive, adjacent-measure protocol (16 x 13 = 208 values), with its layout checked.
+
+    pyEIT 1.2.4 (the pinned version) gives ex_mat (16, 2) = [source, sink] electrode per excitation and meas_mat
+    (16, 13, 2) = [n, m] pairs per excitation, the value being V[n] - V[m], n = m + 1 (mod 16). Later pyEIT code
+    stores meas_mat as (208, 3) rows [n, m, excitation]; that layout fails the check here rather than mis-indexing.
+    """
+    proto = pyeit_protocol.create(N_ELECTRODES, dist_exc=1, step_meas=1, parser_meas="std")
+    ex_mat, meas_mat = np.asarray(proto.ex_mat), np.asarray(proto.meas_mat)
+    n_meas = N_MEASUREMENTS // N_ELECTRODES
+    if ex_mat.shape != (N_ELECTRODES, 2) or meas_mat.shape != (N_ELECTRODES, n_meas, 2):
+        raise RuntimeError(
+            f"unexpected pyEIT protocol layout ex_mat {ex_mat.shape}, meas_mat {meas_mat.shape} "
+            f"(pyeit {PYEIT_VERSION}); this module relies on pyEIT 1.2.4's (16, 2) and (16, 13, 2)"
+        )
+    if proto.n_meas_tot != N_MEASUREMENTS:
+        raise RuntimeError(f"pyEIT protocol has {proto.n_meas_tot} measurements, expected {N_MEASUREMENTS}")
+    if not np.array_equal(meas_mat[:, :, 0], (meas_mat[:, :, 1] + 1) % N_ELECTRODES):
+        raise RuntimeError("pyEIT measurement pairs are not adjacent [m + 1, m]")
+    return proto
+
+
+def _pyeit_mesh(mesh: SkinMesh, baseline_conductivity: float) -> PyEITMesh:
+    """The pyEIT mesh both solvers use; pyEIT picks the reference node (the first non-electrode node, 16)."""
+    return PyEITMesh(
+        node=np.array(mesh.nodes),
+        element=np.array(mesh.elements),
+        perm=float(baseline_conductivity),
+        el_pos=np.array(mesh.electrode_nodes),
+    )
+
+
+def _check_baseline(baseline_conductivity: float) -> float:
+    """The baseline as a float, rejecting non-positive or non-finite values."""
+    value = float(baseline_conductivity)
+    if not np.isfinite(value) or value <= 0:
+        raise ValueError(f"baseline_conductivity must be positive and finite, got {baseline_conductivity!r}")
+    return value
+
+
+class FullSolver:
+    """Reference forward model: pyEIT's own FEM, a sparse solve per excitation for a whole conductivity map."""
+
+    def __init__(self, mesh: SkinMesh, baseline_conductivity: float = BASELINE_CONDUCTIVITY) -> None:
+        """Set up pyEIT's EITForward on mesh with the 208-value protocol."""
+        self.mesh = mesh
+        self.baseline_conductivity = _check_baseline(baseline_conductivity)
+        self.protocol = protocol_208()
+        self.pyeit_mesh = _pyeit_mesh(mesh, self.baseline_conductivity)
+        # pyEIT's solver, public for its other services (e.g. compute_jac, which returns -dV/dsigma in 1.2.4)
+        self.forward = EITForward(self.pyeit_mesh, self.protocol)
+
+    def solve(self, conductivity: np.ndarray) -> np.ndarray:
+        """(n_elem,) element conductivities -> (208,) voltages, via pyEIT's EITForward.solve_eit(perm=...)."""
+        perm = np.array(conductivity, dtype=np.float64)
+        if perm.shape != (self.mesh.n_elements,):
+            raise ValueError(f"conductivity must have shape ({self.mesh.n_elements},), got {perm.shape}")
+        if not np.isfinite(perm).all() or perm.min() <= 0:
+            raise ValueError("conductivities must be positive and finite")
+        return np.asarray(self.forward.solve_eit(perm=perm), dtype=np.float64)
+
+
+class FastSolver:
+    """Exact forward model for local conductivity changes: a low-rank update of the precomputed no-touch solution.
+
+    With K0 pyEIT's stiffness matrix at the baseline (reference node's row/column replaced by the identity), G its
+    inverse and U0 = G B the no-touch node potentials of the 16 excitations, touching elements changes K only on
+    their nodes N: K = K0 + S dK S^T, dK = sum_e (sigma_e - sigma0) Ke_e (reference row/column zeroed, as pyEIT's
+    assembly drops them). Then exactly U = U0 - G S (I + dK G_NN)^{-1} dK U0[N], and the measurements only need
+    the electrode-pair differences of G's electrode rows, precomputed as the (16 pairs, n_nodes) matrix Y.
+
+    Cost grows as m^3: ~0.05 ms for a 10 mm fingertip (m ~ 12), ~1.3-1.8 ms for three 40 mm contacts (m ~ 220-260).
+    For such large m, multi-threaded OpenBLAS on a busy machine can stall (rare calls ~100 ms were seen with the
+    other core loaded); OPENBLAS_NUM_THREADS=1 in the simulating process avoids that.
+    """
+
+    def __init__(
+        self, mesh: SkinMesh, baseline_conductivity: float = BASELINE_CONDUCTIVITY, cache: bool = True
+    ) -> None:
+        """Precompute (or load from the on-disk cache) G, U0, Y, local stiffness and the no-touch voltages v0."""
+        self.mesh = mesh
+        self.baseline_conductivity = _check_baseline(baseline_conductivity)
+        self.protocol = protocol_208()
+        self.loaded_from_cache = False
+        # measurement i = (excitation exc, pair [m + 1, m]): value V[m + 1] - V[m] = pair m's difference
+        meas_mat = np.asarray(self.protocol.meas_mat)
+        self._meas_exc = np.repeat(np.arange(N_ELECTRODES), meas_mat.shape[1])
+        self._meas_pair = meas_mat[:, :, 1].reshape(-1).astype(np.intp)
+        self._elements = np.asarray(mesh.elements, dtype=np.intp)
+        self.cache_path = cache_dir() / f"eit_fast_{self._cache_key()[:16]}.npz" if cache else None
+        arrays = self._load() if cache else None
+        if arrays is None:
+            arrays = self._precompute()
+            if cache:
+                _write_npz_atomic(self.cache_path, {"key": np.array(self._cache_key()), **arrays})
+        else:
+            self.loaded_from_cache = True
+        self._G = arrays["G"]  # (n, n) K0^{-1}
+        self._U0 = arrays["U0"]  # (n, 16) no-touch node potentials per excitation
+        self._Y = arrays["Y"]  # (16, n) G[el[p + 1]] - G[el[p]] for adjacent pair p
+        self._ke = arrays["ke"]  # (n_elem, 3, 3) pyEIT local stiffness, reference row/column zeroed
+        self.ref_node = int(arrays["ref_node"])
+        self.v0 = arrays["v0"]  # (208,) no-touch voltages
+        for array in (self._G, self._U0, self._Y, self._ke, self.v0):
+            array.setflags(write=False)
+
+    def _cache_key(self) -> str:
+        """What the cached arrays depend on: mesh fingerprint, baseline conductivity, pyEIT version, format."""
+        parts = (_SOLVER_FORMAT, self.mesh.fingerprint(), repr(self.baseline_conductivity), PYEIT_VERSION)
+        return hashlib.sha256(repr(parts).encode()).hexdigest()
+
+    def _load(self) -> dict[str, np.ndarray] | None:
+        """Cached arrays if the file matches this mesh/baseline/pyEIT and has consistent shapes; else None."""
+        names = ("G", "U0", "Y", "ke", "ref_node", "v0")
+        arrays = _load_npz(self.cache_path, self._cache_key(), names)
+        if arrays is None:
+            return None
+        n, n_elem = self.mesh.n_nodes, self.mesh.n_elements
+        shapes = {"G": (n, n), "U0": (n, N_ELECTRODES), "Y": (N_ELECTRODES, n), "ke": (n_elem, 3, 3), "v0": (208,)}
+        for name, shape in shapes.items():
+            if arrays[name].shape != shape or arrays[name].dtype != np.float64 or not np.isfinite(arrays[name]).all():
+                return None
+        if arrays["ref_node"].shape != () or not 0 <= int(arrays["ref_node"]) < n:
+            return None
+        return arrays
+
+    def _precompute(self) -> dict[str, np.ndarray]:
+        """Assemble K0 exactly as pyEIT does, invert it, and check v0 against pyEIT's own solve_eit."""
+        pm = _pyeit_mesh(self.mesh, self.baseline_conductivity)
+        ref = int(pm.ref_node)
+        n = pm.n_nodes
+        ke = calculate_ke(pm.node, pm.element)  # pyEIT's local stiffness at unit conductivity
+        perm = pm.get_valid_perm_array(pm.perm)
+        k0 = assemble(ke, pm.element, perm, n, ref=ref).toarray()
+        b = np.zeros((n, N_ELECTRODES))  # pyEIT's Neumann excitation: +1 at the source, -1 at the sink
+        el_pos = np.asarray(pm.el_pos)
+        cols = np.arange(N_ELECTRODES)
+        b[el_pos[self.protocol.ex_mat[:, 0]], cols] = 1.0
+        b[el_pos[self.protocol.ex_mat[:, 1]], cols] = -1.0
+        g = np.linalg.inv(k0)
+        u0 = np.linalg.solve(k0, b)
+        u_el = u0[el_pos]  # (16 electrodes, 16 excitations)
+        pair_diff = np.roll(u_el, -1, axis=0) - u_el  # pair p: V[p + 1] - V[p]
+        v0 = pair_diff[self._meas_pair, self._meas_exc]
+        y = g[np.roll(el_pos, -1)] - g[el_pos]
+        ke_ref = np.array(ke, dtype=np.float64)
+        at_ref = pm.element == ref  # pyEIT drops K's reference row and column, whatever the conductivity
+        ke_ref[at_ref[:, :, None].repeat(3, axis=2)] = 0.0
+        ke_ref[at_ref[:, None, :].repeat(3, axis=1)] = 0.0
+        v_pyeit = np.asarray(EITForward(pm, self.protocol).solve_eit(perm=perm), dtype=np.float64)
+        if not np.allclose(v0, v_pyeit, rtol=0.0, atol=1e-10 * np.abs(v_pyeit).max()):
+            raise RuntimeError("FastSolver's baseline does not reproduce pyEIT's solve_eit")
+        return {"G": g, "U0": u0, "Y": y, "ke": ke_ref, "ref_node": np.array(ref), "v0": v0}
+
+    def delta_v(self, elements: np.ndarray, conductivity: np.ndarray) -> np.ndarray:
+        """dV = V - V_no_touch (208,) when the distinct elements (k,) take conductivity (k,) (or one scalar).
+
+        Exact (not linearised): equals FullSolver.solve(map) - FullSolver.solve(baseline) to rounding.
+        """
+        idx = np.asarray(elements, dtype=np.intp).reshape(-1)
+        k = idx.size
+        if k == 0:
+            return np.zeros(N_MEASUREMENTS)
+        sigma = np.asarray(conductivity, dtype=np.float64)
+        sigma = np.broadcast_to(sigma, (k,)) if sigma.ndim == 0 else sigma.reshape(-1)
+        if sigma.size != k:
+            raise ValueError(f"{k} elements but {sigma.size} conductivities")
+        if idx.min() < 0 or idx.max() >= self._elements.shape[0]:
+            raise IndexError("element index out of range")
+        if not sigma.min() > 0 or not np.isfinite(sigma).all():
+            raise ValueError("conductivities must be positive and finite")
+        tri = self._elements[idx].reshape(-1)
+        nodes, local = np.unique(tri, return_inverse=True)
+        m = nodes.size
+        local = local.reshape(k, 3)
+        if np.unique(idx).size != k:
+            raise ValueError("element indices must be distinct")
+        flat = (local[:, :, None] * m + local[:, None, :]).reshape(-1)
+        weights = ((sigma - self.baseline_conductivity)[:, None, None] * self._ke[idx]).reshape(-1)
+        dk = np.bincount(flat, weights=weights, minlength=m * m).reshape(m, m)
+        system = dk @ self._G[np.ix_(nodes, nodes)]
+        system.flat[:: m + 1] += 1.0
+        x = np.linalg.solve(system, dk @ self._U0[nodes])  # (m, 16) = (I + dK G_NN)^{-1} dK U0[N]
+        pair_dv = self._Y[:, nodes] @ x  # (16 pairs, 16 excitations), sign flipped below
+        return -pair_dv[self._meas_pair, self._meas_exc]

@@ -1,0 +1,154 @@
+"""The EIT artificial skin (Pugach et al. II-B): a piezoresistive sheet read by 16 electrodes.
+
+Touch -> conductivity: each contact patch raises the conductivity of the elements it covers, weighted
+by the covered fraction of each element's area, by a saturating function of its pressure; several
+contacts superpose. Conductivity -> voltages: the exact fast forward model (bench.sensors.eit_forward)
+of pyEIT's FEM, 208 adjacent-drive adjacent-measurement values. Acquisition: frames at 40 Hz, white
+measurement noise and a 12-bit ADC over a documented range, all from the run's own generator.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from bench.sensors.contact import CoverageModel, Patch, SheetGeometry
+
+
+class SkinProfile(BaseModel):
+    """Every parameter of the simulated skin; a trained skin model is valid only for the same profile."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
+
+    frame_rate_hz: float = Field(40.0, gt=0, description="paper II-B: real-time acquisition at 40 Hz")
+    mesh_elements: int = Field(1750, ge=500, le=5000, description="FEM mesh size target")
+    current_a: float = Field(200e-6, gt=0, description="paper II-B: 200 uA injected")
+    sheet_resistance_ohm: float = Field(
+        5.0e4, gt=0, description="ohm per square: Velostat's ~500 ohm cm (paper II-B) over a 0.1 mm film (ASSUMPTION)"
+    )
+    max_conductivity_ratio: float = Field(20.0, gt=1, description="saturated / unloaded conductivity (ASSUMPTION)")
+    half_saturation_pa: float = Field(20e3, gt=0, description="pressure at half the rise (ASSUMPTION)")
+    adc_bits: int = Field(12, ge=8, le=24, description="paper II-B: 12-bit conversion")
+    adc_range_v: tuple[float, float] = Field(
+        (0.0, 5.0), strict=False, description="ADC input span: 0-5 V, the no-touch frame spans 0.01-3.2 V (ASSUMPTION)"
+    )
+    noise_std_v: float = Field(2e-3, ge=0, description="analogue noise before the ADC, 1 sigma (ASSUMPTION)")
+
+    def fingerprint(self) -> str:
+        return hashlib.sha256(json.dumps(self.model_dump(), sort_keys=True).encode()).hexdigest()[:16]
+
+    @property
+    def adc_step_v(self) -> float:
+        low, high = self.adc_range_v
+        return (high - low) / (2**self.adc_bits - 1)
+
+
+def conductivity_ratio(pressure_pa: np.ndarray | float, profile: SkinProfile) -> np.ndarray:
+    """Film conductivity over its unloaded value: rises with pressure and saturates (ASSUMPTION: a
+    hyperbolic saturation, 1 + (r_max - 1) p / (p + p_half), the shape of published Velostat
+    force-resistance curves; no datasheet gives it)."""
+    p = np.maximum(np.asarray(pressure_pa, dtype=float), 0.0)
+    return 1.0 + (profile.max_conductivity_ratio - 1.0) * p / (p + profile.half_saturation_pa)
+
+
+class SkinModel:
+    """Noise-free voltages of the sheet for a set of contact patches (the physics of the skin)."""
+
+    def __init__(self, profile: SkinProfile, sheet: SheetGeometry):
+        from bench.sensors.eit_forward import FastSolver, build_mesh
+
+        self.profile = profile
+        self.sheet = sheet
+        self.mesh = build_mesh(profile.mesh_elements)
+        self.solver = FastSolver(self.mesh, baseline_conductivity=1.0)
+        self.coverage = CoverageModel(self.mesh.nodes, self.mesh.elements)
+        # FEM potentials are per unit current through a unit-conductivity sheet: scale to volts.
+        self.volts_per_unit = profile.current_a * profile.sheet_resistance_ohm
+        self.v0_v = self.solver.v0 * self.volts_per_unit
+
+    def conductivity_change(self, patches: list[Patch]) -> tuple[np.ndarray, np.ndarray]:
+        """(elements, new conductivities) for the patches on the sheet: each element's rise is the
+        covered fraction of its area times the patch's rise; contacts superpose."""
+        rise = np.zeros(len(self.mesh.elements))
+        for patch in patches:
+            if not patch.touches(self.sheet):
+                continue
+            ratio = float(conductivity_ratio(patch.pressure_pa, self.profile))
+            for centre in patch.images(self.sheet):
+                elements, fractions = self.coverage.fractions(centre, patch.radius_m)
+                rise[elements] += fractions * (ratio - 1.0)
+        touched = np.flatnonzero(rise)
+        return touched, 1.0 + rise[touched]
+
+    def delta_v(self, patches: list[Patch]) -> np.ndarray:
+        """Exact dV = V - V_no_touch in volts, (208,)."""
+        elements, conductivity = self.conductivity_change(patches)
+        if elements.size == 0:
+            return np.zeros_like(self.v0_v)
+        return self.solver.delta_v(elements, conductivity) * self.volts_per_unit
+
+
+class EITSkin:
+    """The acquisition: frames at the profile's rate with noise and ADC quantisation, held between."""
+
+    def __init__(self, model: SkinModel, rng: np.random.Generator):
+        self.model = model
+        self.profile = model.profile
+        self._rng = rng
+        self._period_s = 1.0 / self.profile.frame_rate_hz
+        self._next_frame_t = 0.0
+        self.frame_v = self._digitise(model.v0_v)
+        self.frame_index = -1
+
+    def read(self, t: float, patches: list[Patch]) -> tuple[np.ndarray, bool]:
+        """The latest frame (208 volts) at time t and whether it is new at this call."""
+        if t + 1e-9 < self._next_frame_t:
+            return self.frame_v, False
+        self._next_frame_t += self._period_s
+        self.frame_index += 1
+        self.frame_v = self._digitise(self.model.v0_v + self.model.delta_v(patches))
+        return self.frame_v, True
+
+    def _digitise(self, volts: np.ndarray) -> np.ndarray:
+        p = self.profile
+        noisy = volts + p.noise_std_v * self._rng.standard_normal(volts.shape)
+        low, high = p.adc_range_v
+        step = p.adc_step_v
+        return low + np.round((np.clip(noisy, low, high) - low) / step) * step
+
+    @staticmethod
+    def noise_floor_for(profile: SkinProfile) -> float:
+        """RMS of a no-touch frame's deviation from the baseline: noise and quantisation together."""
+        return math.sqrt(profile.noise_std_v**2 + profile.adc_step_v**2 / 12.0)
+
+
+DEFAULT_SKIN_PROFILE = SkinProfile()
+
+
+def sheet_of(robot) -> SheetGeometry:
+    """The sheet on a robot's skin-covered section (its descriptor's skin_section_m)."""
+    from bench.sensors.eit_forward import SHEET_LENGTH_M, SHEET_WIDTH_M
+
+    if robot.skin_section_m is None or "eit_skin" not in robot.sensors:
+        raise ValueError(f"robot {robot.name} has no EIT skin")
+    start, end = robot.skin_section_m
+    if abs((end - start) - SHEET_LENGTH_M) > 1e-9:
+        raise ValueError(
+            f"robot {robot.name}: skin section {end - start:g} m differs from the sheet's {SHEET_LENGTH_M} m"
+        )
+    return SheetGeometry(start, SHEET_LENGTH_M, SHEET_WIDTH_M)
+
+
+_MODELS: dict[tuple[str, SheetGeometry], SkinModel] = {}
+
+
+def skin_model_for(robot, profile: SkinProfile = DEFAULT_SKIN_PROFILE) -> SkinModel:
+    """The (process-wide, immutable) skin model of a robot: built once, its precomputation cached on disk."""
+    key = (profile.fingerprint(), sheet_of(robot))
+    if key not in _MODELS:
+        _MODELS[key] = SkinModel(profile, key[1])
+    return _MODELS[key]
