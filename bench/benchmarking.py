@@ -18,7 +18,7 @@ from bench.scenario import LoadedScenario, Scenario
 from bench.sensors.torque import TORQUE_PROFILES
 from bench.world import World
 
-BOUNDS = {"position": 3.0, "admittance": 3.0}
+BOUNDS = {"position": 3.0, "admittance": 3.0, "skin": 5.0}
 BASELINE = "test_plain_step_baseline"
 PERIOD_TEST = "test_control_period"
 BENCH_DURATION_S = 300.0
@@ -97,6 +97,9 @@ def ratio_report(results: dict) -> tuple[str, bool]:
     ok = True
     for name, median in medians.items():
         if name == BASELINE:
+            continue
+        if not name.startswith(PERIOD_TEST):
+            lines.append(f"{name}: {median * 1e6:.1f} us (absolute, not a ratio)")
             continue
         controller = name.split("[", 1)[1].rstrip("]") if "[" in name else name
         bound = BOUNDS.get(controller)

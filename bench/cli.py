@@ -39,6 +39,19 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--out", type=Path, help="results directory (default: results/<UTC time>)")
     run.add_argument("--seed", type=int, help="override every scenario's seed")
     run.add_argument("--gui", action="store_true", help="watch in PyBullet's window (slow; one at a time)")
+    run.add_argument("--skin-model", type=Path, help="a trained skin model for `skin` (default: the cached default)")
+
+    train = sub.add_parser("train-skin", help="the skin's learning stage: record a touch session, fit SOM + LMS")
+    train.add_argument("--touches", type=int, default=2000, help="touches in the session (default 2000)")
+    train.add_argument("--seed", type=int, default=0)
+    train.add_argument("--out", type=Path, help="model file (default: the cache's default-model file)")
+    train.add_argument("--plots", type=Path, help="write the paper's Figs. 6-10 into this directory")
+    train.add_argument(
+        "--torque-source",
+        choices=["jaco", "ideal", "true"],
+        default="jaco",
+        help="LMS targets: the jaco sensor (default); ideal or true torques are ablations",
+    )
 
     validate = sub.add_parser("validate", help="check scenario files; exit 0 if all are valid, else 2")
     validate.add_argument("paths", nargs="+", type=Path)
@@ -79,13 +92,19 @@ def cmd_run(args: argparse.Namespace) -> int:
         print("touchbench: --seed must be >= 0", file=sys.stderr)
         return EXIT_INVALID
     names = _controller_names(args.controllers)
+    options = {}
+    if args.skin_model is not None:
+        if not args.skin_model.is_file():
+            print(f"touchbench: --skin-model: {args.skin_model}: no such file", file=sys.stderr)
+            return EXIT_INVALID
+        options["skin"] = {"model_path": str(args.skin_model)}
     scenarios = _load(args.paths)
     out = args.out or Path("results") / dt.datetime.now(dt.timezone.utc).strftime("%Y%m%d-%H%M%S")
     writer = ResultsWriter(out)
     jobs = [(s, c) for s in scenarios for c in names]
     progress = _progress(len(jobs))
     for scenario, name in jobs:
-        result = run_episode(scenario, name, seed=args.seed, gui=args.gui)
+        result = run_episode(scenario, name, seed=args.seed, gui=args.gui, options=options)
         writer.add(result, scenario)
         progress(f"{scenario.name} / {name}: {result.status}")
     print(comparison_table(writer.runs, names))
@@ -152,7 +171,45 @@ def cmd_schema(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-COMMANDS = {"run": cmd_run, "validate": cmd_validate, "list": cmd_list, "schema": cmd_schema}
+def cmd_train_skin(args: argparse.Namespace) -> int:
+    import time
+
+    from bench.skin_training import TrainingConfig, default_model_path, record_session, train
+
+    if args.touches < 50 or args.seed < 0:
+        print("touchbench: train-skin: --touches must be >= 50 and --seed >= 0", file=sys.stderr)
+        return EXIT_INVALID
+    config = TrainingConfig(touches=args.touches, seed=args.seed, torque_source=args.torque_source)
+    start = time.perf_counter()
+    model = train(config)
+    out = args.out or default_model_path(config)
+    model.save(out)
+    meta = model.metadata
+    label = " (ABLATION: not the jaco sensor's torques)" if meta["ablation"] else ""
+    print(f"skin model: {out}{label}")
+    print(f"  touches {config.touches}, frames {meta['frames']} ({meta['touched_frames']} touched), seed {config.seed}")
+    print(
+        f"  SOM 16x16: quantisation error {meta['som_quantization_error']:.3f}, "
+        f"topographic error {meta['som_topographic_error']:.3f}"
+    )
+    print("  LMS RMS error by epoch: " + ", ".join(f"{e:.4f}" for e in meta["lms_rms_error_by_epoch"]))
+    print(f"  trained in {time.perf_counter() - start:.1f} s")
+    if args.plots is not None:
+        from bench.skin_figures import write_figures
+
+        held_out = record_session(config, n_touches=200, seed=config.seed + 1)
+        for path in write_figures(model, held_out, args.plots):
+            print(f"  figure: {path}")
+    return EXIT_OK
+
+
+COMMANDS = {
+    "run": cmd_run,
+    "validate": cmd_validate,
+    "list": cmd_list,
+    "schema": cmd_schema,
+    "train-skin": cmd_train_skin,
+}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -10,7 +10,9 @@ from __future__ import annotations
 import math
 import time
 import traceback
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -52,8 +54,8 @@ class EpisodeResult:
         return self.sim_time_s / self.wall_time_s if self.wall_time_s > 0 else None
 
 
-def trace_columns(dof: int, n_pushes: int, extra_channels: tuple[str, ...]) -> list[str]:
-    """The trace's columns, in order (README, "Results")."""
+def trace_columns(dof: int, n_pushes: int, extra_channels: tuple[str, ...], skin: bool = False) -> list[str]:
+    """The trace's columns, in order (README, "Results"); with the skin, each push's patch on the sheet."""
     j = range(1, dof + 1)
     names = ["t", "fx", "fy", "fz", "px", "py", "pz"]
     names += [f"q{i}" for i in j] + [f"qd{i}" for i in j] + [f"q{i}_ref" for i in j]
@@ -62,27 +64,45 @@ def trace_columns(dof: int, n_pushes: int, extra_channels: tuple[str, ...]) -> l
     for k in range(n_pushes):
         names += [f"f{k}x", f"f{k}y", f"f{k}z", f"p{k}x", f"p{k}y", f"p{k}z"]
         names += [f"tau{i}_true_push{k}" for i in j]
+        if skin:
+            names += [f"u{k}", f"v{k}", f"pressure{k}"]
     return names + list(extra_channels)
 
 
 def seeds_for(seed: int) -> dict[str, np.random.SeedSequence]:
     """One independent seed sequence per random object of a run, derived from the scenario seed."""
-    torque_sensor, controller = np.random.SeedSequence(seed).spawn(2)
-    return {"torque_sensor": torque_sensor, "controller": controller}
+    torque_sensor, controller, skin = np.random.SeedSequence(seed).spawn(3)
+    return {"torque_sensor": torque_sensor, "controller": controller, "eit_skin": skin}
 
 
 def run_episode(
-    scenario: LoadedScenario, controller_name: str, *, seed: int | None = None, gui: bool = False
+    scenario: LoadedScenario,
+    controller_name: str,
+    *,
+    seed: int | None = None,
+    gui: bool = False,
+    options: Mapping[str, Mapping[str, Any]] | None = None,
 ) -> EpisodeResult:
-    """Run one scenario with one controller in a fresh world; never raises for a bad run."""
+    """Run one scenario with one registered controller in a fresh world; never raises for a bad run.
+
+    options: per-controller parameter overrides from the command line, applied over the scenario's own.
+    """
     seed = scenario.spec.seed if seed is None else seed
     cls = controllers.get(controller_name)
     reason = cls.unsupported_reason(scenario.robot, scenario.kind)
     if reason is not None:
         return EpisodeResult(scenario.name, controller_name, seed, "skipped", reason, None, 0.0, 0.0)
-    controller = controllers.make(
-        controller_name, scenario.robot, scenario.spec.controllers.get(controller_name), scenario.sensor_profiles
-    )
+    overrides = {**scenario.spec.controllers.get(controller_name, {}), **(options or {}).get(controller_name, {})}
+    try:
+        controller = controllers.make(controller_name, scenario.robot, overrides, scenario.sensor_profiles)
+    except Exception as exc:
+        error = f"controller {controller_name} could not be built: {exc}"
+        return EpisodeResult(scenario.name, controller_name, seed, "failed", error, None, 0.0, 0.0)
+    return simulate(scenario, controller, seed=seed, gui=gui)
+
+
+def simulate(scenario: LoadedScenario, controller: Controller, *, seed: int, gui: bool = False) -> EpisodeResult:
+    """Run one scenario with a controller instance (registered or not) in a fresh world."""
     start = time.perf_counter()
     loop = _EpisodeLoop(scenario, controller, seed, gui)
     status, error = "ok", None
@@ -99,7 +119,7 @@ def run_episode(
     wall = time.perf_counter() - start
     trace = loop.trace.head(loop.samples_done)
     return EpisodeResult(
-        scenario.name, controller_name, seed, status, error, trace, wall, loop.samples_done / controller.rate_hz
+        scenario.name, controller.name, seed, status, error, trace, wall, loop.samples_done / controller.rate_hz
     )
 
 
@@ -117,7 +137,13 @@ class _EpisodeLoop:
             raise ValueError(f"{controller.name}: rate {rate} Hz does not divide the physics rate")
         self.n_samples = round(scenario.spec.duration * rate)
         pushes = scenario.spec.pushes
-        names = trace_columns(self.robot.dof, len(pushes), controller.extra_channels)
+        seeds = seeds_for(seed)
+        self.skin = None
+        if "eit_skin" in controller.observations:
+            from bench.sensors.eit_skin import EITSkin, skin_model_for
+
+            self.skin = EITSkin(skin_model_for(self.robot), np.random.default_rng(seeds["eit_skin"]))
+        names = trace_columns(self.robot.dof, len(pushes), controller.extra_channels, skin=self.skin is not None)
         # One matrix, a row per sample; the trace's columns are views of it.
         self._matrix = np.full((self.n_samples, len(names)), np.nan)
         self.trace = Trace({name: self._matrix[:, i] for i, name in enumerate(names)})
@@ -145,7 +171,6 @@ class _EpisodeLoop:
             if pushes
             else ([[] for _ in range(self.n_samples)])
         )
-        seeds = seeds_for(seed)
         self.torque_sensor = None
         if "joint_torque" in controller.observations:
             self.torque_sensor = TorqueSensor(
@@ -178,6 +203,8 @@ class _EpisodeLoop:
             slice(columns.index(f"f{i}x"), columns.index(f"f{i}x") + 6 + dof) for i in range(len(pushes))
         ]
         self._extra_index = {name: columns.index(name) for name in controller.extra_channels}
+        if self.skin is not None:
+            self._skin_index = [[columns.index(f"{c}{i}") for c in ("u", "v", "pressure")] for i in range(len(pushes))]
         self._rows = self._matrix
         for i in range(len(pushes)):  # forces and torques are 0 where a push does not act; points nan
             first = self._push_slices[i].start
@@ -202,7 +229,12 @@ class _EpisodeLoop:
         if self.torque_sensor is not None:
             raw = self.world.gravity_torque(state.q_rad) - state.applied_torque_nm
             tau_meas = self.torque_sensor.read(t, raw)
-        observation = Observation(t, state.q_rad, state.qdot_rad_s, joint_torque_nm=tau_meas)
+        skin_frame, skin_new = None, False
+        if self.skin is not None:
+            skin_frame, skin_new = self.skin.read(t, self._patches(k))
+        observation = Observation(
+            t, state.q_rad, state.qdot_rad_s, joint_torque_nm=tau_meas, skin_frame_v=skin_frame, skin_frame_new=skin_new
+        )
         try:
             command = self.controller.step(t, observation)
             self._check_command(command)
@@ -212,6 +244,25 @@ class _EpisodeLoop:
         self._record(k, t, state, tau_meas, command)
         pushes = [(self.contacts[i], self._force_lists[i]) for i in self._acting[k]]
         self.world.advance(pushes, k * self.substeps, self.substeps)
+
+    def _patches(self, k: int) -> list:
+        """The contact patches on the skin of the pushes acting at sample k; their truth is recorded."""
+        from bench.sensors.contact import Patch
+
+        step = k * self.substeps
+        patches = []
+        row = self._rows[k]
+        for i in self._acting[k]:
+            force_n = self._force_lists[i][step]
+            if force_n == 0.0:
+                continue
+            push = self.scenario.spec.pushes[i]
+            patch = Patch.of_push(
+                self.skin.model.sheet, push.location, push.direction_deg, force_n, push.contact_radius
+            )
+            patches.append(patch)
+            row[self._skin_index[i]] = (patch.u_m, patch.v_m, patch.pressure_pa)
+        return patches
 
     def _check_command(self, command: Command) -> None:
         if command.kind != self.controller.command_kind:

@@ -6,6 +6,7 @@ ratio and PASS/FAIL against the bound without failing CI on timing noise.
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from bench.benchmarking import ControlPeriodBench, PlainStepBench
@@ -19,8 +20,28 @@ def test_plain_step_baseline(benchmark):
         benchmark(bench.period)
 
 
-@pytest.mark.parametrize("controller", ["position", "admittance"])
+@pytest.mark.parametrize("controller", ["position", "admittance", "skin"])
 def test_control_period(benchmark, controller):
     """One control period (10 ms simulated: physics, pushes, sensing, controller, recording)."""
     with ControlPeriodBench(controller) as bench:
         benchmark(bench.period)
+
+
+def test_skin_frame(benchmark):
+    """One skin frame: touch model + fast forward model + noise/ADC + SOM + LMS (reported in us)."""
+    from bench.controllers.skin import load_skin_model
+    from bench.robot import load_robot
+    from bench.sensors.contact import Patch
+    from bench.sensors.eit_skin import EITSkin, sheet_of, skin_model_for
+
+    robot = load_robot("jaco2dof")
+    skin = EITSkin(skin_model_for(robot), np.random.default_rng(0))
+    patch = [Patch.of_push(sheet_of(robot), 0.3, 270.0, 20.0, 0.01)]
+    model = load_skin_model(None)
+    clock = iter(range(10**9))
+
+    def frame():
+        frame_v, _ = skin.read(next(clock) / 40.0, patch)
+        return model.lms_outputs(frame_v)
+
+    benchmark(frame)

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+from bench import controllers
 from bench.cli import main
 from bench.results import SCHEMA_VERSION
 from bench.runner import trace_columns
@@ -71,7 +72,8 @@ def test_run_of_the_shipped_suite_writes_the_results_contract(suite_run):
     assert summary["schema"] == SCHEMA_VERSION and summary["pybullet_version"] == "3.2.7"
     assert summary["created"].endswith("Z")
     files = sorted(SCENARIOS.rglob("*.yaml"))
-    assert len(summary["runs"]) == len(files) * 2  # every scenario with position and admittance
+    names = controllers.names()
+    assert len(summary["runs"]) == len(files) * len(names)  # every scenario with every controller
     for run in summary["runs"]:
         assert set(run) >= RUN_KEYS
         assert run["status"] == "ok", run["error"]
@@ -83,7 +85,8 @@ def test_run_of_the_shipped_suite_writes_the_results_contract(suite_run):
         assert set(REQUIRED_COLUMNS) <= set(header)
         for k in range(n_pushes):
             assert {f"f{k}x", f"f{k}y", f"f{k}z", f"p{k}x", f"p{k}y", f"p{k}z"} <= set(header)
-        assert header == trace_columns(2, n_pushes, ())
+        cls = controllers.get(run["controller"])
+        assert header == trace_columns(2, n_pushes, cls.extra_channels, skin="eit_skin" in cls.observations)
     by = {(r["scenario"], r["controller"]): r for r in summary["runs"]}
     assert by["fig4", "position"]["pushes"][0]["responded"] is False  # the stiff arm rejects the push
     assert by["fig4", "admittance"]["pushes"][0]["responded"] is True
@@ -95,7 +98,7 @@ def test_stdout_is_the_comparison_table_only(suite_run):
     assert "argv[0]" not in proc.stdout and "pybullet build time" not in proc.stdout
     lines = proc.stdout.splitlines()
     assert lines[0].split()[:3] == ["scenario", "push", "where"]
-    assert "position" in lines[0] and "admittance" in lines[0]
+    assert all(name in lines[0] for name in controllers.names())
     assert any(line.startswith("fig5 ") for line in lines)
     assert any(line.startswith("idle ") for line in lines)
 

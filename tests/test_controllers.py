@@ -84,7 +84,7 @@ def test_controller_never_touches_the_physics_client(name, monkeypatch):
 
 
 def test_registry_errors_list_the_valid_names():
-    with pytest.raises(KeyError, match="accepted: position, admittance"):
+    with pytest.raises(KeyError, match="accepted: position, admittance, skin"):
         controllers.get("pid")
 
 

@@ -12,6 +12,7 @@ from pydantic import BaseModel
 from bench.controllers.admittance import AdmittanceController
 from bench.controllers.base import Command, Controller, ControllerParams, Observation
 from bench.controllers.position import PositionController
+from bench.controllers.skin import SkinController
 from bench.robot import RobotDescriptor
 
 ENTRY_POINT_GROUP = "touchbench.controllers"
@@ -30,7 +31,7 @@ def register(cls: type[Controller]) -> type[Controller]:
     return cls
 
 
-for _builtin in (PositionController, AdmittanceController):
+for _builtin in (PositionController, AdmittanceController, SkinController):
     register(_builtin)
 
 _entry_points_loaded = False

@@ -17,10 +17,27 @@ from bench.robot import RobotDescriptor
 from bench.sensors.torque import TORQUE_PROFILES, TorqueSensorProfile
 
 
-class AdmittanceParams(ControllerParams):
+class AdmittanceDynamicsParams(ControllerParams):
+    """M, D, K of eq. (2): the same defaults for every admittance-type controller (no per-controller tuning)."""
+
     inertia_kgm2: float = Field(0.5, gt=0, description="M of eq. (2), ASSUMPTION")
     damping_nms_rad: float = Field(60.0, gt=0, description="D of eq. (2), ASSUMPTION")
     stiffness_nm_rad: float = Field(0.0, ge=0, description="K of eq. (2): 0, the arm stays where pushed")
+
+    def law(self, robot: RobotDescriptor, rate_hz: float) -> AdmittanceLaw:
+        """Eq. (2) per joint at the control rate, within the robot's joint and velocity limits."""
+        return AdmittanceLaw(
+            inertia=self.inertia_kgm2,
+            damping=self.damping_nms_rad,
+            stiffness=self.stiffness_nm_rad,
+            dt_s=1.0 / rate_hz,
+            lower_rad=np.array([lim.lower_rad for lim in robot.limits]),
+            upper_rad=np.array([lim.upper_rad for lim in robot.limits]),
+            velocity_limit_rad_s=np.array([lim.velocity_rad_s for lim in robot.limits]),
+        )
+
+
+class AdmittanceParams(AdmittanceDynamicsParams):
     deadband_nm: float = Field(3.3, ge=0, description="CALIBRATED to Figs. 4-5 (README)")
     kalman_accel_std_nm_s2: float = Field(30.0, gt=0, description="Kalman Q: torque acceleration, CALIBRATED")
 
@@ -34,16 +51,7 @@ class AdmittanceController(Controller):
     def __init__(self, robot: RobotDescriptor, params: AdmittanceParams | None = None, **kwargs):
         super().__init__(robot, params, **kwargs)
         self.sensor_profile: TorqueSensorProfile = self.sensor_profiles.get("torque", TORQUE_PROFILES["jaco"])
-        p = self.params
-        self.law = AdmittanceLaw(
-            inertia=p.inertia_kgm2,
-            damping=p.damping_nms_rad,
-            stiffness=p.stiffness_nm_rad,
-            dt_s=1.0 / self.rate_hz,
-            lower_rad=np.array([lim.lower_rad for lim in robot.limits]),
-            upper_rad=np.array([lim.upper_rad for lim in robot.limits]),
-            velocity_limit_rad_s=np.array([lim.velocity_rad_s for lim in robot.limits]),
-        )
+        self.law = self.params.law(robot, self.rate_hz)
 
     def reset(self, *, seed: int) -> None:
         self._started = False

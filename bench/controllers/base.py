@@ -19,7 +19,7 @@ from bench.robot import RobotDescriptor
 
 CommandKind = Literal["joint_position", "joint_torque"]
 # Observation names a controller may ask for; the runner computes only what is asked.
-OBSERVATIONS = frozenset({"joint_state", "joint_torque"})
+OBSERVATIONS = frozenset({"joint_state", "joint_torque", "eit_skin"})
 
 
 class ControllerParams(BaseModel):
@@ -36,6 +36,8 @@ class Observation:
     q_rad: np.ndarray
     qdot_rad_s: np.ndarray
     joint_torque_nm: np.ndarray | None = None  # torque sensor reading (corrupted), if observed
+    skin_frame_v: np.ndarray | None = None  # the EIT skin's latest frame (208 volts), if observed
+    skin_frame_new: bool = False  # whether that frame arrived at this step (frames come at 40 Hz)
 
 
 @dataclass(frozen=True)
@@ -76,7 +78,7 @@ class Controller(ABC):
         """None if this controller can run on the robot and scenario kind, else why not."""
         if scenario_kind not in cls.scenario_kinds:
             return f"{cls.name} does not support {scenario_kind!r} scenarios"
-        needed = {"joint_torque"} & cls.observations
+        needed = {"joint_torque", "eit_skin"} & cls.observations
         missing = sorted(needed - set(robot.sensors))
         if missing:
             return f"robot {robot.name} has no {', '.join(missing)} sensor"

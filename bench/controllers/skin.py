@@ -1,0 +1,87 @@
+"""`skin`: the neural skin controller of Pugach et al. III-B / Experiment 3.
+
+Every skin frame (40 Hz): dV from the no-touch baseline -> Kohonen SOM outputs (eq. 5) -> four LMS
+neurons (eq. 7) -> torque estimate. As in the paper, the LMS neuron with the largest activation wins
+and the estimate is 15 N m x its output on its joint, with its sign, zero on the other joint; with
+`combine: true` it is ((y1 - y2), (y3 - y4)) x 15 N m. A frame whose dV stays within the noise
+threshold gives zero: the skin's touch detection takes the place of the torque deadband. The estimate,
+held between frames, drives the same admittance law (M, D, K) as `admittance`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from pydantic import Field
+
+from bench.controllers.admittance import AdmittanceDynamicsParams
+from bench.controllers.base import Command, Controller, Observation
+from bench.robot import RobotDescriptor
+
+_LOADED: dict[str, object] = {}
+
+
+class SkinParams(AdmittanceDynamicsParams):
+    combine: bool = Field(False, description="combine the four neurons instead of winner-take-all")
+    model_path: str | None = Field(None, description="a trained model file (default: the cached default model)")
+
+
+def load_skin_model(path: str | None):
+    """The model file (or the default, trained on first need); loaded once per process."""
+    from bench.sensors.eit_skin import DEFAULT_SKIN_PROFILE
+    from bench.skin_model import NeuralSkinModel
+    from bench.skin_training import default_model
+
+    resolved = str(Path(path).resolve()) if path else str(default_model())
+    if resolved not in _LOADED:
+        _LOADED[resolved] = NeuralSkinModel.load(Path(resolved), expected_profile=DEFAULT_SKIN_PROFILE)
+    return _LOADED[resolved]
+
+
+class SkinController(Controller):
+    name = "skin"
+    command_kind = "joint_position"
+    observations = frozenset({"joint_state", "eit_skin"})
+    Params = SkinParams
+    extra_channels = ("skin_touch", "skin_winner", "lms1", "lms2", "lms3", "lms4")
+
+    def __init__(self, robot: RobotDescriptor, params: SkinParams | None = None, **kwargs):
+        super().__init__(robot, params, **kwargs)
+        self.model = load_skin_model(self.params.model_path)
+        self.law = self.params.law(robot, self.rate_hz)
+        self.torque_scale_nm = 15.0  # paper Fig. 8
+
+    def reset(self, *, seed: int) -> None:
+        self._started = False
+        self._estimate = np.zeros(self.robot.dof)
+        self._extras = dict.fromkeys(self.extra_channels, 0.0)
+
+    def step(self, t_s: float, observation: Observation) -> Command:
+        if not self._started:
+            self.law.reset(observation.q_rad)
+            self._started = True
+        if observation.skin_frame_new:
+            self._estimate = self._read(observation.skin_frame_v)
+        q_ref = self.law.step(self._estimate)
+        return Command(self.command_kind, q_ref, tau_est_nm=self._estimate.copy(), extras=dict(self._extras))
+
+    def _read(self, frame_v: np.ndarray) -> np.ndarray:
+        winner, outputs = self.model.lms_outputs(frame_v)
+        y = outputs[0]
+        touched = bool(self.model.touched(frame_v)[0])
+        self._extras = {
+            "skin_touch": float(touched),
+            "skin_winner": float(winner[0]) if touched else -1.0,
+            **{f"lms{i + 1}": float(v) for i, v in enumerate(y)},
+        }
+        estimate = np.zeros(self.robot.dof)
+        if not touched:
+            return estimate
+        if self.params.combine:
+            estimate[:2] = ((y[0] - y[1]) * self.torque_scale_nm, (y[2] - y[3]) * self.torque_scale_nm)
+            return estimate
+        w = int(np.argmax(y))
+        # Neurons: +tau1, -tau1, +tau2, -tau2 (paper Fig. 8).
+        estimate[w // 2] = (1.0 if w % 2 == 0 else -1.0) * self.torque_scale_nm * max(y[w], 0.0)
+        return estimate

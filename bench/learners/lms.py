@@ -1,0 +1,56 @@
+"""Least-mean-squares neurons (Pugach et al. III-B.2, eqs. 6-7, Widrow-Hoff), scikit-learn style.
+
+Y_j = f(sum_i W_ij X_i) with f the identity (eq. 7, "the unitary function"); learning moves the weights
+along the error, W_ij += mu(t) (D_j - Y_j) X_i / ||X||^2 (eq. 6 in its Widrow-Hoff form with the input
+factor, normalised by the input's energy so that one rate suits any input scale), online over samples,
+the rate mu(t) decaying per epoch.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+class LMSNeurons:
+    """n_outputs linear neurons over n_inputs, trained online on (X, D) pairs."""
+
+    def __init__(
+        self, *, learning_rate: float = 0.05, decay: float = 0.7, n_epochs: int = 6, random_state: int | None = 0
+    ):
+        self.learning_rate = learning_rate
+        self.decay = decay
+        self.n_epochs = n_epochs
+        self.random_state = random_state
+
+    def fit(self, X: np.ndarray, D: np.ndarray) -> LMSNeurons:
+        """Start from zero weights and train n_epochs shuffled passes; errors_ holds each epoch's RMS."""
+        X, D = np.asarray(X, dtype=float), np.asarray(D, dtype=float)
+        self.weights_ = np.zeros((X.shape[1], D.shape[1]))
+        self.errors_ = []
+        rng = np.random.default_rng(self.random_state)
+        rate = self.learning_rate
+        for _ in range(self.n_epochs):
+            order = rng.permutation(len(X))
+            self._partial_fit(X[order], D[order], rate)
+            self.errors_.append(float(np.sqrt(np.mean((self.predict(X) - D) ** 2))))
+            rate *= self.decay
+        return self
+
+    def partial_fit(self, X: np.ndarray, D: np.ndarray) -> LMSNeurons:
+        """One online pass at the current rate (learning_rate before any fit)."""
+        X, D = np.asarray(X, dtype=float), np.asarray(D, dtype=float)
+        if not hasattr(self, "weights_"):
+            self.weights_ = np.zeros((X.shape[1], D.shape[1]))
+            self.errors_ = []
+        self._partial_fit(X, D, self.learning_rate)
+        return self
+
+    def _partial_fit(self, X: np.ndarray, D: np.ndarray, rate: float) -> None:
+        w = self.weights_
+        for x, d in zip(X, D, strict=True):
+            # Normalised step (NLMS): stable for any input scale; rate in (0, 2).
+            w += (rate / (x @ x + 1e-12)) * np.outer(x, d - x @ w)
+
+    def predict(self, X: np.ndarray) -> np.ndarray:
+        """Eq. (7): outputs Y = X W, (n_samples, n_outputs)."""
+        return np.atleast_2d(np.asarray(X, dtype=float)) @ self.weights_

@@ -1,0 +1,165 @@
+"""The EIT skin's touch model and acquisition, the learners, and the trained neural skin model."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from bench.learners.lms import LMSNeurons
+from bench.learners.som import KohonenSOM
+from bench.robot import load_robot
+from bench.sensors.contact import Patch
+from bench.sensors.eit_skin import DEFAULT_SKIN_PROFILE, EITSkin, conductivity_ratio, sheet_of, skin_model_for
+from bench.skin_model import NeuralSkinModel, SkinModelError, torque_channels
+from bench.skin_training import TrainingConfig, default_model, fit_model, record_session
+
+ROBOT = load_robot("jaco2dof")
+
+
+@pytest.fixture(scope="module")
+def skin():
+    return skin_model_for(ROBOT)
+
+
+@pytest.fixture(scope="module")
+def sheet():
+    return sheet_of(ROBOT)
+
+
+@pytest.fixture(scope="module")
+def model():
+    return NeuralSkinModel.load(default_model(), expected_profile=DEFAULT_SKIN_PROFILE)
+
+
+@pytest.fixture(scope="module")
+def held_out():
+    """Touches the model never saw: another seed of the same session."""
+    return record_session(TrainingConfig(), n_touches=150, seed=12345)
+
+
+def rms(x: np.ndarray) -> float:
+    return float(np.sqrt(np.mean(np.square(x))))
+
+
+def test_a_light_touch_is_clearly_above_the_noise(skin, sheet):
+    noise = EITSkin.noise_floor_for(DEFAULT_SKIN_PROFILE)
+    for location, direction in [(0.35, 270.0), (0.12, 90.0), (0.25, 0.0)]:
+        dv = skin.delta_v([Patch.of_push(sheet, location, direction, 1.0, 0.01)])  # 1 N fingertip
+        assert rms(dv) > 2.0 * noise
+
+
+def test_pressure_raises_conductivity_monotonically_and_saturates(skin, sheet):
+    pressures = np.logspace(2, 7, 30)
+    ratio = conductivity_ratio(pressures, DEFAULT_SKIN_PROFILE)
+    assert np.all(np.diff(ratio) > 0)
+    assert ratio[-1] == pytest.approx(DEFAULT_SKIN_PROFILE.max_conductivity_ratio, rel=0.01)
+    sizes = [rms(skin.delta_v([Patch.of_push(sheet, 0.25, 270.0, f, 0.01)])) for f in (1, 2, 5, 10, 40, 150)]
+    assert np.all(np.diff(sizes) > 0)
+    assert sizes[-1] - sizes[-2] < 0.1 * (sizes[2] - sizes[0])  # saturated: little left to gain
+
+
+def test_no_signal_off_the_skin(skin, sheet):
+    assert not np.any(skin.delta_v([Patch.of_push(sheet, 0.05, 270.0, 30.0, 0.01)]))
+    partly = skin.delta_v([Patch.of_push(sheet, 0.085, 270.0, 30.0, 0.01)])  # its edge reaches the sheet
+    assert rms(partly) > 0
+
+
+def test_contacts_superpose(skin, sheet):
+    a = Patch.of_push(sheet, 0.35, 270.0, 10.0, 0.01)
+    b = Patch.of_push(sheet, 0.15, 90.0, 10.0, 0.01)
+    both = skin.delta_v([a, b])
+    assert rms(both) > max(rms(skin.delta_v([a])), rms(skin.delta_v([b])))
+    elements_a, _ = skin.conductivity_change([a])
+    elements_ab, _ = skin.conductivity_change([a, b])
+    assert set(elements_a) < set(elements_ab)
+
+
+def test_a_patch_over_the_seam_is_split_across_both_edges(skin, sheet):
+    patch = Patch.of_push(sheet, 0.25, 1.0, 20.0, 0.02)  # a push up touches the underside: the seam
+    elements, _ = skin.conductivity_change([patch])
+    v = skin.mesh.element_centers[elements, 1]
+    assert np.any(v < 0.03) and np.any(v > sheet.width_m - 0.03)
+    assert patch.v_m == pytest.approx(1.0 / 360.0 * sheet.width_m)
+
+
+def test_frames_come_at_40_hz_quantised_and_seeded(skin):
+    sensor = EITSkin(skin, np.random.default_rng(1))
+    new = [sensor.read(k / 100.0, [])[1] for k in range(100)]
+    assert sum(new) == 40
+    frame = sensor.frame_v
+    step = DEFAULT_SKIN_PROFILE.adc_step_v
+    np.testing.assert_allclose(frame / step, np.round(frame / step), atol=1e-6)
+    again = EITSkin(skin, np.random.default_rng(1))
+    np.testing.assert_array_equal(again.read(0.0, [])[0], EITSkin(skin, np.random.default_rng(1)).read(0.0, [])[0])
+    assert rms(frame - skin.v0_v) == pytest.approx(EITSkin.noise_floor_for(DEFAULT_SKIN_PROFILE), rel=0.2)
+
+
+def test_som_learns_a_topology_and_follows_eq_5():
+    rng = np.random.default_rng(0)
+    x = rng.uniform(0, 1, (3000, 2))
+    som = KohonenSOM(8, 8, n_epochs=2, random_state=0).fit(x)
+    assert som.topographic_error(x) < 0.1
+    d = som.distances(x[:5])
+    np.testing.assert_allclose(som.transform(x[:5]), 1.0 / (1.0 + d))
+    np.testing.assert_allclose(d[0], np.linalg.norm(som.weights_ - x[0], axis=1), atol=1e-9)
+    assert som.quantization_error(x) < 0.1
+
+
+def test_lms_error_falls_during_training():
+    rng = np.random.default_rng(0)
+    x = rng.uniform(0, 1, (2000, 20))
+    d = x @ rng.uniform(-1, 1, (20, 4))
+    lms = LMSNeurons(n_epochs=5, random_state=0).fit(x, d)
+    assert lms.errors_[-1] < lms.errors_[0] < np.std(d)
+    assert lms.partial_fit(x, d) is lms
+
+
+def test_torque_channels_split_signs():
+    np.testing.assert_allclose(torque_channels(np.array([[3.0, -1.5]])), [[0.2, 0.0, 0.0, 0.1]])
+
+
+def test_trained_model_topographic_error_on_held_out_touches(model, held_out):
+    touched = model.touched(held_out.frames_v)
+    assert touched.sum() > 1000
+    assert model.som.topographic_error(model.features(held_out.frames_v[touched])) <= 0.1
+    assert model.metadata["lms_rms_error_by_epoch"][-1] < model.metadata["lms_rms_error_by_epoch"][0]
+    assert model.metadata["ablation"] is False and model.metadata["training"]["touches"] >= 2000
+
+
+def test_trained_model_classifies_the_touched_side_of_firm_touches(model, held_out):
+    # Firm touches centred on a side (within 30 deg); expected winner: the push direction's neuron.
+    direction = held_out.direction_deg
+    expected = np.full(len(direction), -1)
+    for channel, centre in [(0, 270.0), (1, 90.0), (2, 0.0), (3, 180.0)]:  # +tau1 left, -tau1 right, up, down
+        off = np.abs((direction - centre + 180.0) % 360.0 - 180.0)
+        expected[(off <= 30.0) & (held_out.force_n >= 15.0)] = channel
+    chosen = (expected >= 0) & model.touched(held_out.frames_v)
+    assert chosen.sum() > 300
+    _, outputs = model.lms_outputs(held_out.frames_v[chosen])
+    accuracy = float(np.mean(np.argmax(outputs, axis=1) == expected[chosen]))
+    assert accuracy >= 0.9, accuracy
+
+
+def test_model_round_trip_and_mismatch_error(model, tmp_path):
+    path = tmp_path / "m.npz"
+    model.save(path)
+    again = NeuralSkinModel.load(path, expected_profile=DEFAULT_SKIN_PROFILE)
+    np.testing.assert_array_equal(again.som.weights_, model.som.weights_)
+    np.testing.assert_array_equal(again.lms.weights_, model.lms.weights_)
+    assert again.metadata == {**model.metadata, "format": 1}
+    other = DEFAULT_SKIN_PROFILE.model_copy(update={"noise_std_v": 0.01})
+    with pytest.raises(SkinModelError, match=r"other skin parameters.*noise_std_v"):
+        NeuralSkinModel.load(path, expected_profile=other)
+    (tmp_path / "bad.npz").write_bytes(b"not a model")
+    with pytest.raises(SkinModelError, match="not a touchbench skin model"):
+        NeuralSkinModel.load(tmp_path / "bad.npz")
+
+
+def test_training_is_deterministic_for_a_seed():
+    config = TrainingConfig(touches=60, seed=3, som_epochs=1, lms_epochs=2)
+    first = fit_model(record_session(config), config)
+    second = fit_model(record_session(config), config)
+    np.testing.assert_array_equal(first.som.weights_, second.som.weights_)
+    np.testing.assert_array_equal(first.lms.weights_, second.lms.weights_)
+    other = fit_model(record_session(TrainingConfig(touches=60, seed=4, som_epochs=1, lms_epochs=2)), config)
+    assert not np.array_equal(first.som.weights_, other.som.weights_)
