@@ -14,18 +14,36 @@ from bench import controllers
 from bench.controllers.base import OBSERVATIONS, Command, CommandKind, Controller, Observation
 from bench.physics import PHYSICS_RATE_HZ
 from bench.robot import load_robot
+from bench.sensors.contact import Patch
+from bench.sensors.eit_skin import sheet_of, skin_model_for
 from bench.sensors.torque import TORQUE_PROFILES
 
 ROBOT = load_robot("jaco2dof")
 
 
 def observations(seed: int, n: int = 300) -> list[Observation]:
-    """A physics-free stream: a push-like torque ramp with noise, the arm drifting a little."""
+    """A physics-free stream: a push-like torque ramp with noise, the arm drifting a little, and skin
+    frames (40 Hz) of a fingertip pressing harder at 0.3 m, computed by the skin model alone."""
     rng = np.random.default_rng(seed)
+    skin, sheet = skin_model_for(ROBOT), sheet_of(ROBOT)
     out = []
     for k in range(n):
         tau = np.array([min(k, 150) * 0.08, -min(k, 100) * 0.05]) + rng.normal(0, 0.2, 2)
-        out.append(Observation(k / 100.0, np.array([0.001 * k, 0.0]), np.array([0.1, 0.0]), joint_torque_nm=tau))
+        new_frame = k % 5 in (0, 2)  # two frames every five 10 ms periods: 40 Hz
+        frame = None
+        if new_frame:
+            patch = Patch.of_push(sheet, 0.3, 270.0, 0.1 * k, 0.01) if k > 0 else None
+            frame = skin.v0_v + (skin.delta_v([patch]) if patch else 0.0) + rng.normal(0, 0.002, 208)
+        out.append(
+            Observation(
+                k / 100.0,
+                np.array([0.001 * k, 0.0]),
+                np.array([0.1, 0.0]),
+                joint_torque_nm=tau,
+                skin_frame_v=frame,
+                skin_frame_new=new_frame,
+            )
+        )
     return out
 
 
@@ -66,6 +84,8 @@ def test_controller_is_deterministic_for_a_seed(name):
     for a, b, c in zip(first, again, third, strict=True):
         np.testing.assert_array_equal(a.values, b.values)
         np.testing.assert_array_equal(a.values, c.values)
+    if name != "position":
+        assert np.ptp([c.values[0] for c in first]) > 0.01  # the stream does make it move
 
 
 @pytest.mark.parametrize("name", controllers.names())

@@ -25,8 +25,7 @@ electrodes are nodes 0..15, counter-clockwise from the corner (0, 0); the 208 va
 from __future__ import annotations
 
 import hashlib
-import os
-import tempfile
+import io
 from dataclasses import dataclass
 from fractions import Fraction
 from functools import cached_property
@@ -42,6 +41,7 @@ from pyeit.mesh import distmesh as pyeit_distmesh
 from pyeit.mesh import shape as pyeit_shape
 from pyeit.mesh.utils import check_order
 
+from bench.atomic import write_bytes_atomic
 from bench.cache import cache_dir
 
 SHEET_LENGTH_M = 0.32  # along the link (u); Pugach et al. II-B
@@ -235,17 +235,10 @@ def _mesh_cache_key(target_elements: int) -> str:
 
 
 def _write_npz_atomic(path: Path, arrays: dict[str, np.ndarray]) -> None:
-    """Write an .npz so readers see either the old file or the whole new one (temp file in the same dir + replace)."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as handle:
-            np.savez(handle, **arrays)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    """Write an .npz so readers see either the old file or the whole new one."""
+    buffer = io.BytesIO()
+    np.savez(buffer, **arrays)
+    write_bytes_atomic(path, buffer.getvalue())
 
 
 def _load_npz(path: Path, key: str, names: tuple[str, ...]) -> dict[str, np.ndarray] | None:
