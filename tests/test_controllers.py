@@ -141,3 +141,21 @@ def test_admittance_estimate_is_the_filtered_torque_and_deadband_holds_small_tor
     for k in range(50):
         command = controller.step(1.0 + k / 100.0, big)
     assert command.values[0] > 0.01 and command.values[1] == 0.0  # positive torque turns left
+
+
+def test_a_robot_without_the_skin_skips_the_skin_controller(tmp_path):
+    import shutil
+
+    from bench.robot import ROBOTS_DIR
+    from bench.runner import run_episode
+    from bench.scenario import load_scenario
+
+    shutil.copy(ROBOTS_DIR / "jaco2dof.urdf", tmp_path / "bare.urdf")
+    descriptor = (ROBOTS_DIR / "jaco2dof.yaml").read_text()
+    descriptor = descriptor.replace("name: jaco2dof", "name: bare").replace("urdf: jaco2dof.urdf", "urdf: bare.urdf")
+    (tmp_path / "bare.yaml").write_text(descriptor.replace("sensors: [joint_torque, eit_skin]", "sensors: [joint_torque]"))
+    (tmp_path / "s.yaml").write_text("robot: bare.yaml\nduration: 0.5\npushes: []\n")
+    scenario = load_scenario(tmp_path / "s.yaml")
+    skipped = run_episode(scenario, "skin")
+    assert skipped.status == "skipped" and "eit_skin" in skipped.error
+    assert run_episode(scenario, "admittance").status == "ok"
