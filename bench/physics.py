@@ -118,9 +118,13 @@ class Physics:
         return np.array(self._client.getJointInfo(self._body, self._joints[joint])[13], dtype=float)
 
     def com_offset_local(self, link: int) -> np.ndarray:
-        """Position of the link's centre of mass in its URDF link frame."""
+        """Position of the link's centre of mass in its URDF link frame (the inertial frame must not be
+        rotated: LINK_FRAME forces are given in it)."""
         self._check_link(link)
-        return np.array(self._client.getDynamicsInfo(self._body, link)[3], dtype=float)
+        info = self._client.getDynamicsInfo(self._body, link)
+        if max(abs(a - b) for a, b in zip(info[4], (0.0, 0.0, 0.0, 1.0), strict=True)) > 1e-9:
+            raise ValueError(f"link {link}: its inertial frame is rotated (rpy must be 0 in the URDF)")
+        return np.array(info[3], dtype=float)
 
     # -- state -----------------------------------------------------------------------------------
     def reset_joints(self, q_rad: np.ndarray) -> None:
@@ -152,6 +156,10 @@ class Physics:
     def set_velocity_targets(self, qdot_rad_s: list[float]) -> None:
         """Velocity motor targets (they persist until changed), each motor limited to its effort."""
         self._client.setJointMotorControlArray(*self._motor_args, targetVelocities=qdot_rad_s, **self._motor_kwargs)
+
+    def set_torques(self, tau_nm: list[float]) -> None:
+        """Joint torques for the next step only (TORQUE_CONTROL; velocity motors must be off)."""
+        self._client.setJointMotorControlArray(self._body, self._joints, pybullet.TORQUE_CONTROL, forces=tau_nm)
 
     def apply_link_force(self, link: int, force_local: list[float], point_from_com_local: list[float]) -> None:
         """A force for the next step only, in the link's COM frame (LINK_FRAME: turns with the link)."""

@@ -69,6 +69,16 @@ def trace_columns(dof: int, n_pushes: int, extra_channels: tuple[str, ...], skin
     return names + list(extra_channels)
 
 
+def _push_force(push, n_steps: int) -> _PushForce:
+    """A push's force magnitudes on the physics grid, over its window only."""
+    first = max(0, int(np.ceil(push.start * PHYSICS_RATE_HZ - 1e-6)))
+    last = min(n_steps, int(np.ceil(push.end * PHYSICS_RATE_HZ - 1e-6)))
+    t = np.arange(first, max(first, last)) / PHYSICS_RATE_HZ
+    forces = force_magnitude(t, start=push.start, duration=push.duration, peak=push.peak, profile=push.profile,
+                             rise=push.rise_fraction, fall=push.fall_fraction)
+    return _PushForce(first, forces.tolist())
+
+
 def seeds_for(seed: int) -> dict[str, np.random.SeedSequence]:
     """One independent seed sequence per random object of a run, derived from the scenario seed."""
     torque_sensor, controller, skin = np.random.SeedSequence(seed).spawn(3)
@@ -104,9 +114,10 @@ def run_episode(
 def simulate(scenario: LoadedScenario, controller: Controller, *, seed: int, gui: bool = False) -> EpisodeResult:
     """Run one scenario with a controller instance (registered or not) in a fresh world."""
     start = time.perf_counter()
-    loop = _EpisodeLoop(scenario, controller, seed, gui)
+    loop = None
     status, error = "ok", None
     try:
+        loop = _EpisodeLoop(scenario, controller, seed, gui)
         loop.run()
     except Diverged as exc:
         status, error = "diverged", str(exc)
@@ -115,12 +126,27 @@ def simulate(scenario: LoadedScenario, controller: Controller, *, seed: int, gui
     except Exception as exc:  # a bench bug must not take the suite down; it is reported as crashed
         status, error = "crashed", "".join(traceback.format_exception_only(exc)).strip()
     finally:
-        loop.close()
+        if loop is not None:
+            loop.close()
     wall = time.perf_counter() - start
+    if loop is None:
+        return EpisodeResult(scenario.name, controller.name, seed, status, error, None, wall, 0.0)
     trace = loop.trace.head(loop.samples_done)
     return EpisodeResult(
         scenario.name, controller.name, seed, status, error, trace, wall, loop.samples_done / controller.rate_hz
     )
+
+
+@dataclass(frozen=True)
+class _PushForce:
+    """One push on the physics grid: its first step and its force magnitudes (N) over its window."""
+
+    first_step: int
+    forces: list[float]
+
+    def at(self, step: int) -> float:
+        j = step - self.first_step
+        return self.forces[j] if 0 <= j < len(self.forces) else 0.0
 
 
 class _EpisodeLoop:
@@ -143,73 +169,48 @@ class _EpisodeLoop:
             from bench.sensors.eit_skin import EITSkin, skin_model_for
 
             self.skin = EITSkin(skin_model_for(self.robot), np.random.default_rng(seeds["eit_skin"]))
-        names = trace_columns(self.robot.dof, len(pushes), controller.extra_channels, skin=self.skin is not None)
-        # One matrix, a row per sample; the trace's columns are views of it.
-        self._matrix = np.full((self.n_samples, len(names)), np.nan)
-        self.trace = Trace({name: self._matrix[:, i] for i, name in enumerate(names)})
-        self.world = World(self.robot, gui=gui)
-        # Force magnitudes of every push on the physics grid, computed once.
-        t_phys = np.arange(self.n_samples * self.substeps) / PHYSICS_RATE_HZ
-        self.forces = [
-            force_magnitude(
-                t_phys,
-                start=p.start,
-                duration=p.duration,
-                peak=p.peak,
-                profile=p.profile,
-                rise=p.rise_fraction,
-                fall=p.fall_fraction,
-            )
-            for p in pushes
-        ]
-        self.contacts = [self.world.contact_geometry(p.location, p.direction_deg) for p in pushes]
-        self._force_lists = [f.tolist() for f in self.forces]  # the hot loop indexes lists, not arrays
-        # The pushes acting at some physics step of each control period, found once.
-        acting = np.array([f.reshape(self.n_samples, self.substeps).any(axis=1) for f in self.forces])
-        self._acting = (
-            [np.flatnonzero(acting[:, k]).tolist() for k in range(self.n_samples)]
-            if pushes
-            else ([[] for _ in range(self.n_samples)])
-        )
         self.torque_sensor = None
         if "joint_torque" in controller.observations:
-            self.torque_sensor = TorqueSensor(
-                scenario.torque_profile, self.robot.dof, np.random.default_rng(seeds["torque_sensor"])
-            )
-        controller.reset(seed=int(seeds["controller"].generate_state(1)[0]))
+            rng = np.random.default_rng(seeds["torque_sensor"])
+            self.torque_sensor = TorqueSensor(scenario.torque_profile, self.robot.dof, rng)
+        self.pushes = [_push_force(p, self.n_samples * self.substeps) for p in pushes]
+        # The pushes acting at some physics step of each control period, found once.
+        self._acting: list[list[int]] = [[] for _ in range(self.n_samples)]
+        for i, push in enumerate(self.pushes):
+            last = push.first_step + len(push.forces) - 1
+            for k in range(push.first_step // self.substeps, min(last // self.substeps + 1, self.n_samples)):
+                self._acting[k].append(i)
         self.lower = [lim.lower_rad - LIMIT_MARGIN_RAD for lim in self.robot.limits]
         self.upper = [lim.upper_rad + LIMIT_MARGIN_RAD for lim in self.robot.limits]
         self.speed_cap = [SPEED_FACTOR * lim.velocity_rad_s for lim in self.robot.limits]
-        columns = list(self.trace.columns)
+        self._allocate_trace(len(pushes))
+        self.world = World(self.robot, gui=gui, torque_control=controller.command_kind == "joint_torque")
+        self.contacts = [self.world.contact_geometry(p.location, p.direction_deg) for p in pushes]
+        try:
+            controller.reset(seed=int(seeds["controller"].generate_state(1)[0]))
+        except Exception as exc:
+            self.world.close()
+            raise ControllerFailed(f"controller {controller.name} failed in reset") from exc
+
+    def _allocate_trace(self, n_pushes: int) -> None:
+        """One matrix, a row per sample; the trace's columns are views of it, written by column groups."""
         dof = self.robot.dof
-
-        def group(first: str) -> slice:
-            start = columns.index(first)
-            return slice(start, start + dof)
-
+        names = trace_columns(dof, n_pushes, self.controller.extra_channels, skin=self.skin is not None)
+        self._rows = np.full((self.n_samples, len(names)), np.nan)
+        self.trace = Trace({name: self._rows[:, i] for i, name in enumerate(names)})
+        first_of = {name: i for i, name in enumerate(names)}
         self._slices = {
-            key: group(first)
-            for key, first in (
-                ("q", "q1"),
-                ("qd", "qd1"),
-                ("q_ref", "q1_ref"),
-                ("tau_true", "tau1_true"),
-                ("tau_meas", "tau1_meas"),
-                ("tau_est", "tau1_est"),
-                ("tau_cmd", "tau1_cmd"),
-            )
+            key: slice(first_of[first], first_of[first] + dof)
+            for key, first in (("q", "q1"), ("qd", "qd1"), ("q_ref", "q1_ref"), ("tau_true", "tau1_true"),
+                               ("tau_meas", "tau1_meas"), ("tau_est", "tau1_est"), ("tau_cmd", "tau1_cmd"))
         }
-        self._push_slices = [
-            slice(columns.index(f"f{i}x"), columns.index(f"f{i}x") + 6 + dof) for i in range(len(pushes))
-        ]
-        self._extra_index = {name: columns.index(name) for name in controller.extra_channels}
+        self._push_slices = [slice(first_of[f"f{i}x"], first_of[f"f{i}x"] + 6 + dof) for i in range(n_pushes)]
+        self._extra_index = {name: first_of[name] for name in self.controller.extra_channels}
         if self.skin is not None:
-            self._skin_index = [[columns.index(f"{c}{i}") for c in ("u", "v", "pressure")] for i in range(len(pushes))]
-        self._rows = self._matrix
-        for i in range(len(pushes)):  # forces and torques are 0 where a push does not act; points nan
-            first = self._push_slices[i].start
-            self._rows[:, first : first + 3] = 0.0
-            self._rows[:, first + 6 : first + 6 + dof] = 0.0
+            self._skin_index = [[first_of[f"{c}{i}"] for c in ("u", "v", "pressure")] for i in range(n_pushes)]
+        for columns in self._push_slices:  # forces and torques are 0 where a push does not act; points nan
+            self._rows[:, columns.start : columns.start + 3] = 0.0
+            self._rows[:, columns.start + 6 : columns.stop] = 0.0
         self._rows[:, 1:4] = 0.0
 
     def close(self) -> None:
@@ -240,9 +241,12 @@ class _EpisodeLoop:
             self._check_command(command)
         except Exception as exc:
             raise ControllerFailed(f"controller {self.controller.name} failed at t = {t:.2f} s") from exc
-        self.world.hold(command.values, state.q_rad, 1.0 / self.controller.rate_hz)
+        if command.kind == "joint_torque":
+            self.world.command_torques(command.values)
+        else:
+            self.world.hold(command.values, state.q_rad, 1.0 / self.controller.rate_hz)
         self._record(k, t, state, tau_meas, command)
-        pushes = [(self.contacts[i], self._force_lists[i]) for i in self._acting[k]]
+        pushes = [(self.contacts[i], self.pushes[i]) for i in self._acting[k]]
         self.world.advance(pushes, k * self.substeps, self.substeps)
 
     def _patches(self, k: int) -> list:
@@ -253,7 +257,7 @@ class _EpisodeLoop:
         patches = []
         row = self._rows[k]
         for i in self._acting[k]:
-            force_n = self._force_lists[i][step]
+            force_n = self.pushes[i].at(step)
             if force_n == 0.0:
                 continue
             push = self.scenario.spec.pushes[i]
@@ -276,9 +280,9 @@ class _EpisodeLoop:
         row = self._rows[k]
         row[0] = t
         step = k * self.substeps
-        active = [i for i in self._acting[k] if self._force_lists[i][step] != 0.0]
+        active = [i for i in self._acting[k] if self.pushes[i].at(step) != 0.0]
         if active:
-            truths = self.world.pushes_in_world([(self.contacts[i], self._force_lists[i][step]) for i in active])
+            truths = self.world.pushes_in_world([(self.contacts[i], self.pushes[i].at(step)) for i in active])
             for i, (force, point, tau) in zip(active, truths, strict=True):
                 row[self._push_slices[i]] = [*force, *point, *tau]
             if len(truths) == 1:
@@ -292,7 +296,12 @@ class _EpisodeLoop:
             row[self._slices["tau_true"]] = 0.0
         row[self._slices["q"]] = state.q_rad
         row[self._slices["qd"]] = state.qdot_rad_s
-        row[self._slices["tau_cmd" if command.kind == "joint_torque" else "q_ref"]] = command.values
+        if command.kind == "joint_torque":
+            row[self._slices["tau_cmd"]] = self.world.applied_torques_nm  # as clipped and issued
+            if command.reference_rad is not None:
+                row[self._slices["q_ref"]] = command.reference_rad
+        else:
+            row[self._slices["q_ref"]] = command.values
         if tau_meas is not None:
             row[self._slices["tau_meas"]] = tau_meas
         if command.tau_est_nm is not None:

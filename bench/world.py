@@ -30,9 +30,17 @@ class ContactGeometry:
 class World:
     """The robot, its position motors and the pushes; closed deterministically (a context manager)."""
 
-    def __init__(self, robot: RobotDescriptor, *, gui: bool = False):
+    def __init__(self, robot: RobotDescriptor, *, gui: bool = False, torque_control: bool = False):
         self.robot = robot
+        self.torque_control = torque_control
         self.physics = Physics(gui=gui)
+        try:
+            self._setup(robot)
+        except BaseException:
+            self.physics.close()
+            raise
+
+    def _setup(self, robot: RobotDescriptor) -> None:
         self.physics.load_robot(str(robot.urdf_path), robot.joints)
         self.link = self.physics.link_index(robot.link)
         self._com_local = self.physics.com_offset_local(self.link)
@@ -45,8 +53,13 @@ class World:
         self.max_speed_rad_s = np.array([lim.velocity_rad_s for lim in robot.limits])
         initial = [float(q) for q in robot.initial_q]
         self.physics.reset_joints(np.array(initial))
-        self.physics.configure_velocity_motors(self.max_torque_nm.tolist())
         self._speed_limits = self.max_speed_rad_s.tolist()
+        self._torques = [0.0] * robot.dof
+        if self.torque_control:
+            # Every joint starts with a velocity motor; switched off, the joints obey the torques alone.
+            self.physics.configure_velocity_motors([0.0] * robot.dof)
+        else:
+            self.physics.configure_velocity_motors(self.max_torque_nm.tolist())
         self.physics.set_velocity_targets([0.0] * robot.dof)  # holds still until the first reference
 
     def close(self) -> None:
@@ -110,19 +123,31 @@ class World:
         ]
         self.physics.set_velocity_targets(speeds)
 
-    def advance(self, pushes: list[tuple[ContactGeometry, list[float]]], first_step: int, n_steps: int) -> None:
+    def command_torques(self, tau_nm: np.ndarray) -> None:
+        """Joint torques for the next control period (torque mode), clipped to the effort limits; they
+        are re-issued before every physics step (TORQUE_CONTROL lasts one step)."""
+        self._torques = np.clip(np.asarray(tau_nm, dtype=float), -self.max_torque_nm, self.max_torque_nm).tolist()
+
+    @property
+    def applied_torques_nm(self) -> np.ndarray:
+        """The torques issued in torque mode (PyBullet reports no motor torque there)."""
+        return np.array(self._torques)
+
+    def advance(self, pushes: list, first_step: int, n_steps: int) -> None:
         """Run n_steps physics steps from physics step index first_step, applying every acting push
-        (its force list indexed by step) before each."""
+        (`(contact, push)` with `push.at(step)` its force in N), and in torque mode the torques, before each."""
         step_simulation = self.physics.step
         apply_force = self.physics.apply_link_force
+        set_torques = self.physics.set_torques if self.torque_control else None
         link = self.link
         for step in range(first_step, first_step + n_steps):
-            for contact, forces in pushes:
-                force_n = forces[step]
+            for contact, push in pushes:
+                force_n = push.at(step)
                 if force_n != 0.0:
                     apply_force(link, [force_n * d for d in contact.direction_list], contact.point_from_com)
+            if set_torques is not None:
+                set_torques(self._torques)
             step_simulation()
-
 
 def _rotation_rows(q: tuple[float, float, float, float]) -> tuple[tuple[float, float, float], ...]:
     """Rows of the rotation matrix of a unit quaternion (x, y, z, w)."""

@@ -47,6 +47,7 @@ class Command:
     kind: CommandKind
     values: np.ndarray
     tau_est_nm: np.ndarray | None = None  # its estimate of the external joint torque, if it makes one
+    reference_rad: np.ndarray | None = None  # a torque controller's desired joint positions, for the trace
     extras: dict[str, float] = field(default_factory=dict)  # extra trace channels (see extra_channels)
 
 
