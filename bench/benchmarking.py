@@ -21,7 +21,7 @@ from bench.world import World
 BOUNDS = {"position": 3.0, "admittance": 3.0, "skin": 5.0}
 BASELINE = "test_plain_step_baseline"
 PERIOD_TEST = "test_control_period"
-BENCH_DURATION_S = 300.0
+BENCH_DURATION_S = 60.0
 
 
 def bench_scenario(robot_name: str = "jaco2dof") -> LoadedScenario:

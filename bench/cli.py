@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 
 from bench import __version__, controllers
-from bench.metrics import PushWindow
+from bench.metrics import PUSH_METRIC_KEYS
 from bench.robot import SCENARIOS_DIR, available_robots
 from bench.scenario import LoadedScenario, find_scenario_files, load_scenarios, schema_json
 from bench.sensors.torque import TORQUE_PROFILES
@@ -73,7 +73,7 @@ def _load(paths: list[Path]) -> list[LoadedScenario]:
 def _controller_names(arg: str | None) -> list[str]:
     if not arg:
         return controllers.names()
-    names = [n.strip() for n in arg.split(",") if n.strip()]
+    names = list(dict.fromkeys(n.strip() for n in arg.split(",") if n.strip()))
     for name in names:
         try:
             controllers.get(name)
@@ -150,20 +150,9 @@ def cmd_list(args: argparse.Namespace) -> int:
     print("scenarios:")
     for file in files:
         print(f"  {file.relative_to(SCENARIOS_DIR.parent)}")
-    print("metrics per push:", ", ".join(_push_metric_names()))
+    print("metrics per push:", ", ".join(PUSH_METRIC_KEYS))
     print("metrics per run: false_motion_deg, wall_time_s, real_time_factor")
     return EXIT_OK
-
-
-def _push_metric_names() -> list[str]:
-    import numpy as np
-
-    from bench.metrics import push_metrics
-    from bench.runner import trace_columns
-    from bench.trace import Trace
-
-    empty = Trace({name: np.zeros(1) for name in trace_columns(2, 1, ())})
-    return list(push_metrics(empty, PushWindow(0, 0.0, 1.0)))
 
 
 def cmd_schema(args: argparse.Namespace) -> int:

@@ -29,6 +29,22 @@ class Thresholds:
 
 
 DEFAULT_THRESHOLDS = Thresholds()
+# Every per-push metric, in summary.json's order (README, "Metrics").
+PUSH_METRIC_KEYS = (
+    "onset_time_s",
+    "response_time_s",
+    "delay_s",
+    "confounded",
+    "deadband_force_n",
+    "deadband_torque_nm",
+    "responded",
+    "direction_cosine",
+    "direction_correct",
+    "estimate_direction_accuracy",
+    "estimate_confusion",
+    "torque_error_rms_nm",
+    "peak_displacement_m",
+)
 
 
 @dataclass(frozen=True)
@@ -77,21 +93,7 @@ def push_metrics(trace: Trace, push: PushWindow, th: Thresholds = DEFAULT_THRESH
     force_mag = np.linalg.norm(force, axis=1)
     window = push_window(t, push.start, push.duration)
 
-    out: dict[str, Any] = {
-        "onset_time_s": None,
-        "response_time_s": None,
-        "delay_s": None,
-        "confounded": None,
-        "deadband_force_n": None,
-        "deadband_torque_nm": None,
-        "responded": False,
-        "direction_cosine": None,
-        "direction_correct": None,
-        "estimate_direction_accuracy": None,
-        "estimate_confusion": None,
-        "torque_error_rms_nm": None,
-        "peak_displacement_m": None,
-    }
+    out: dict[str, Any] = {**dict.fromkeys(PUSH_METRIC_KEYS), "responded": False}
     onset = _first(window & (force_mag >= th.onset_force_n))
     if onset is None:
         return out

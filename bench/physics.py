@@ -169,13 +169,6 @@ class Physics:
         self._client.stepSimulation()
 
     # -- model terms (movable joints only, Python lists) -------------------------------------------
-    def inverse_dynamics(self, q: np.ndarray, qdot: np.ndarray, qddot: np.ndarray) -> np.ndarray:
-        return np.array(
-            self._client.calculateInverseDynamics(
-                self._body, _dof_list(q, self._joints), _dof_list(qdot, self._joints), _dof_list(qddot, self._joints)
-            )
-        )
-
     def gravity_torque(self, q: np.ndarray) -> np.ndarray:
         """Inverse dynamics at zero velocity and acceleration: the torque that holds q against gravity."""
         zero = [0.0] * len(self._joints)

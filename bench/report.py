@@ -14,12 +14,12 @@ def _cell(run: dict[str, Any] | None, push_index: int) -> tuple[str, str, str]:
         return ("", "", "")
     if run["status"] == "skipped":
         return ("skip", "", "")
-    if push_index >= len(run["pushes"]) or "responded" not in run["pushes"][push_index]:
-        return (run["status"], "", "")
     push = run["pushes"][push_index]
-    if not push["responded"]:
-        return ("none", "-", "-")
     mark = "" if run["status"] == "ok" else "!"
+    if push.get("onset_time_s") is None and run["status"] != "ok":
+        return (run["status"], "", "")  # the run ended before this push began
+    if not push["responded"]:
+        return ("none" + mark, "-", "-")
     conf = "*" if push["confounded"] else ""
     direction = _fmt(push["direction_cosine"], "+.2f")
     return (_fmt(push["delay_s"], ".2f") + conf + mark, _fmt(push["deadband_force_n"], ".1f"), direction)

@@ -14,7 +14,14 @@ from typing import Any
 
 from bench import __version__
 from bench.atomic import write_text_atomic
-from bench.metrics import DEFAULT_THRESHOLDS, PushWindow, Thresholds, false_motion_deg, push_metrics
+from bench.metrics import (
+    DEFAULT_THRESHOLDS,
+    PUSH_METRIC_KEYS,
+    PushWindow,
+    Thresholds,
+    false_motion_deg,
+    push_metrics,
+)
 from bench.physics import pybullet_version
 from bench.runner import EpisodeResult
 from bench.scenario import LoadedScenario
@@ -46,6 +53,8 @@ def run_record(
         }
         if trace is not None and len(trace) > 0:
             entry.update(push_metrics(trace, PushWindow(index, push.start, push.duration), thresholds))
+        else:  # skipped, or failed before a sample: every metric key, null
+            entry.update(dict.fromkeys(PUSH_METRIC_KEYS))
         pushes.append(entry)
     first_start = min((p.start for p in spec.pushes), default=None)
     return {

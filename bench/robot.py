@@ -7,8 +7,9 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pydantic
-from pydantic import BaseModel, ConfigDict, Field, field_validator
+from pydantic import Field, field_validator
 
+from bench.strict import StrictModel
 from bench.yamlio import InputError, Problem, load_yaml, problems_from_validation
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -16,25 +17,21 @@ ROBOTS_DIR = ROOT / "robots"
 SCENARIOS_DIR = ROOT / "scenarios"
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
-
-
-class PositionLoop(_Strict):
+class PositionLoop(StrictModel):
     """The firmware's joint position loop: every control period it sets each motor's speed to
     gain * (reference - position) / period (gain 1: the reference is reached within the period)."""
 
     gain: float = Field(gt=0, le=1)
 
 
-class JointLimits(_Strict):
+class JointLimits(StrictModel):
     lower_rad: float
     upper_rad: float
     effort_nm: float
     velocity_rad_s: float
 
 
-class RobotDescriptor(_Strict):
+class RobotDescriptor(StrictModel):
     """What a robot offers: its URDF, movable joints, the pushable link and its sensors."""
 
     name: str
@@ -107,8 +104,38 @@ def _load_descriptor(path: Path) -> RobotDescriptor:
         limits = _urdf_limits(robot.urdf_path, robot.joints)
     except (OSError, ET.ParseError, ValueError, TypeError) as exc:
         raise InputError([Problem(str(path), *positions.get(("urdf",), (1, 1)), "urdf", str(exc))]) from exc
+    problems = []
     if len(robot.initial_q) != robot.dof:
-        raise InputError([Problem(str(path), 1, 1, "initial_q", f"needs {robot.dof} values")])
+        problems.append(
+            Problem(str(path), *positions.get(("initial_q",), (1, 1)), "initial_q", f"needs {robot.dof} values")
+        )
+    links = {x.get("name") for x in ET.parse(robot.urdf_path).getroot().iter("link")}
+    if robot.link not in links:
+        problems.append(
+            Problem(
+                str(path),
+                *positions.get(("link",), (1, 1)),
+                "link",
+                f"{robot.link!r} is no link of {robot.urdf} (accepted: {', '.join(sorted(links))})",
+            )
+        )
+    if robot.skin_section_m is not None:
+        start, end = robot.skin_section_m
+        if not 0 <= start < end <= robot.link_length_m + 1e-12:
+            problems.append(
+                Problem(
+                    str(path),
+                    *positions.get(("skin_section_m",), (1, 1)),
+                    "skin_section_m",
+                    f"must lie on the link: 0 <= start < end <= {robot.link_length_m:g} m",
+                )
+            )
+    if "eit_skin" in robot.sensors and robot.skin_section_m is None:
+        problems.append(
+            Problem(str(path), *positions.get(("sensors",), (1, 1)), "sensors", "eit_skin needs a skin_section_m")
+        )
+    if problems:
+        raise InputError(problems)
     return robot.model_copy(update={"limits": limits})
 
 
@@ -119,8 +146,11 @@ def resolve_robot(spec: str, relative_to: Path | None = None) -> Path:
     candidate = Path(spec)
     if relative_to is not None and not candidate.is_absolute():
         candidate = relative_to.parent / candidate
-    if candidate.suffix in {".yaml", ".yml"} and candidate.is_file():
-        return candidate.resolve()
+    try:
+        if candidate.suffix in {".yaml", ".yml"} and candidate.is_file():
+            return candidate.resolve()
+    except OSError as exc:
+        raise ValueError(f"robot path {spec[:80]!r}: {exc.strerror}") from exc
     raise ValueError(f"unknown robot {spec!r} (accepted: {', '.join(available_robots())}, or a descriptor path)")
 
 

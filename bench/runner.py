@@ -74,8 +74,15 @@ def _push_force(push, n_steps: int) -> _PushForce:
     first = max(0, int(np.ceil(push.start * PHYSICS_RATE_HZ - 1e-6)))
     last = min(n_steps, int(np.ceil(push.end * PHYSICS_RATE_HZ - 1e-6)))
     t = np.arange(first, max(first, last)) / PHYSICS_RATE_HZ
-    forces = force_magnitude(t, start=push.start, duration=push.duration, peak=push.peak, profile=push.profile,
-                             rise=push.rise_fraction, fall=push.fall_fraction)
+    forces = force_magnitude(
+        t,
+        start=push.start,
+        duration=push.duration,
+        peak=push.peak,
+        profile=push.profile,
+        rise=push.rise_fraction,
+        fall=push.fall_fraction,
+    )
     return _PushForce(first, forces.tolist())
 
 
@@ -201,8 +208,15 @@ class _EpisodeLoop:
         first_of = {name: i for i, name in enumerate(names)}
         self._slices = {
             key: slice(first_of[first], first_of[first] + dof)
-            for key, first in (("q", "q1"), ("qd", "qd1"), ("q_ref", "q1_ref"), ("tau_true", "tau1_true"),
-                               ("tau_meas", "tau1_meas"), ("tau_est", "tau1_est"), ("tau_cmd", "tau1_cmd"))
+            for key, first in (
+                ("q", "q1"),
+                ("qd", "qd1"),
+                ("q_ref", "q1_ref"),
+                ("tau_true", "tau1_true"),
+                ("tau_meas", "tau1_meas"),
+                ("tau_est", "tau1_est"),
+                ("tau_cmd", "tau1_cmd"),
+            )
         }
         self._push_slices = [slice(first_of[f"f{i}x"], first_of[f"f{i}x"] + 6 + dof) for i in range(n_pushes)]
         self._extra_index = {name: first_of[name] for name in self.controller.extra_channels}

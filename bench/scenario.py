@@ -6,17 +6,19 @@ Each error reads `FILE:LINE:COL: field.path: what is wrong (accepted: ...)`. See
 from __future__ import annotations
 
 import json
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
 import pydantic
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from bench import controllers
 from bench.pushes import DIRECTIONS_DEG, PROFILES
 from bench.robot import RobotDescriptor, load_robot
 from bench.sensors.torque import TORQUE_PROFILES, TorqueSensorProfile, resolve_torque_profile
+from bench.strict import StrictModel
 from bench.yamlio import (
     InputError,
     Loc,
@@ -29,6 +31,7 @@ from bench.yamlio import (
 )
 
 SCENARIO_KIND = "push"
+NAME_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9._-]{0,99}$"  # names become file names: no paths, no spaces
 MAX_PEAK_N = 200.0
 DEFAULT_RISE = DEFAULT_FALL = 0.2
 
@@ -37,11 +40,7 @@ ProfileName = Literal["step", "ramp", "trapezoid", "half-sine"]
 assert set(ProfileName.__args__) == set(PROFILES), "profile names and the profile registry must agree"
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
-
-
-class Push(_Strict):
+class Push(StrictModel):
     """One scripted human push, perpendicular to the link, in the link frame."""
 
     start: float = Field(ge=0, description="s from the scenario's start")
@@ -75,16 +74,16 @@ class Push(_Strict):
         return self.start + self.duration
 
 
-class Sensors(_Strict):
+class Sensors(StrictModel):
     torque: str | dict[str, Any] = Field(
         "jaco", description=f"profile name ({' | '.join(TORQUE_PROFILES)}) or overrides"
     )
 
 
-class Scenario(_Strict):
+class Scenario(StrictModel):
     """A push scenario: what the person does to the arm, and for how long."""
 
-    name: str | None = Field(None, min_length=1, description="default: the file's stem")
+    name: str | None = Field(None, pattern=NAME_PATTERN, description="default: the file's stem; letters, digits, . _ -")
     description: str = ""
     robot: str = Field("jaco2dof", description="a name in robots/ or a path to a robot descriptor")
     duration: float = Field(gt=0, description="s")
@@ -224,6 +223,8 @@ def load_scenario(path: Path) -> LoadedScenario:
             problems += exc.problems
     problems += _push_problems(data.get("pushes"), data.get("duration"), robot, file, positions)
     problems += _registry_problems(data, file, positions)
+    if scenario is not None and scenario.name is None and not re.match(NAME_PATTERN, path.stem):
+        problems.append(Problem(file, 1, 1, "name", f"the file's stem {path.stem!r} is no valid name; give a `name:`"))
     if problems or scenario is None or robot is None:
         raise InputError(problems)
     return LoadedScenario(
@@ -240,15 +241,19 @@ def find_scenario_files(paths: list[Path]) -> tuple[list[Path], list[Problem]]:
     files: list[Path] = []
     problems = []
     for path in paths:
+        try:
+            path.stat()
+        except OSError as exc:
+            missing = "no such file or directory" if isinstance(exc, FileNotFoundError) else exc.strerror
+            problems.append(Problem(str(path)[:200], 1, 1, "<path>", missing))
+            continue
         if path.is_dir():
             found = sorted(p for p in path.rglob("*") if p.suffix in {".yaml", ".yml"} and p.is_file())
             if not found:
                 problems.append(Problem(str(path), 1, 1, "<path>", "holds no scenario file (*.yaml, *.yml)"))
             files += found
-        elif path.is_file():
-            files.append(path)
         else:
-            problems.append(Problem(str(path), 1, 1, "<path>", "no such file or directory"))
+            files.append(path)
     unique = list(dict.fromkeys(files))
     return unique, problems
 

@@ -5,29 +5,21 @@ Plots only: data comes from recordings and the model; nothing here touches the p
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
 
+from bench.atomic import write_bytes_atomic
 from bench.pushes import dominant_class
 from bench.robot import load_robot
 from bench.sensors.contact import Patch
 from bench.sensors.eit_skin import sheet_of, skin_model_for
-from bench.skin_model import TORQUE_SCALE_NM, NeuralSkinModel, torque_channels
+from bench.skin_model import TORQUE_SCALE_NM, NeuralSkinModel, torque_channels, winner_take_all
 from bench.skin_training import Recording
 
 LMS_NAMES = ("LMS 1: +tau1 (left)", "LMS 2: -tau1 (right)", "LMS 3: +tau2 (up)", "LMS 4: -tau2 (down)")
-
-
-def estimate_from_outputs(outputs: np.ndarray) -> np.ndarray:
-    """Winner-take-all torque estimate (n, 2) from the four LMS outputs (the skin controller's rule)."""
-    estimate = np.zeros((len(outputs), 2))
-    winner = np.argmax(outputs, axis=1)
-    value = np.maximum(outputs[np.arange(len(outputs)), winner], 0.0) * TORQUE_SCALE_NM
-    estimate[np.arange(len(outputs)), winner // 2] = np.where(winner % 2 == 0, value, -value)
-    estimate[~np.any(outputs != 0, axis=1)] = 0.0
-    return estimate
 
 
 def location_sweep(
@@ -47,7 +39,7 @@ def location_sweep(
         [skin.v0_v + skin.delta_v([Patch.of_push(sheet, s, direction_deg, force_n, radius_m)]) for s in locations]
     )
     _, outputs = model.lms_outputs(frames)
-    return locations, np.linalg.norm(estimate_from_outputs(outputs), axis=1), force_n * locations
+    return locations, np.linalg.norm(winner_take_all(outputs), axis=1), force_n * locations
 
 
 def write_figures(model: NeuralSkinModel, held_out: Recording, out_dir: Path) -> list[Path]:
@@ -103,7 +95,7 @@ def write_figures(model: NeuralSkinModel, held_out: Recording, out_dir: Path) ->
     written.append(_save(fig, out_dir / "fig8_estimated_vs_measured.png"))
 
     # Fig. 9: histograms of the torque error and of the direction error.
-    estimate = estimate_from_outputs(outputs[touched])
+    estimate = winner_take_all(outputs[touched])
     truth = held_out.tau_true_nm[touched]
     strong = np.linalg.norm(truth, axis=1) >= 0.2
     error = estimate[strong] - truth[strong]
@@ -151,6 +143,9 @@ def _subplots(rows: int, cols: int, **kwargs):
 
 
 def _save(fig: Figure, path: Path) -> Path:
+    """PNG written atomically, like every file touchbench writes."""
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=90)
+    write_bytes_atomic(path, buffer.getvalue())
     return path

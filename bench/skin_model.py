@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import io
 import json
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -36,6 +37,30 @@ def torque_channels(tau_nm: np.ndarray) -> np.ndarray:
     )
 
 
+def winner_take_all(outputs: np.ndarray) -> np.ndarray:
+    """The paper's torque estimate (n, 2) from the four LMS outputs (n, 4): the most active neuron wins,
+    15 N m x its output on its joint with its sign, zero on the other joint (and for all-zero outputs)."""
+    outputs = np.atleast_2d(outputs)
+    rows = np.arange(len(outputs))
+    winner = np.argmax(outputs, axis=1)
+    value = np.maximum(outputs[rows, winner], 0.0) * TORQUE_SCALE_NM
+    estimate = np.zeros((len(outputs), 2))
+    estimate[rows, winner // 2] = np.where(winner % 2 == 0, value, -value)  # +tau1, -tau1, +tau2, -tau2
+    return estimate
+
+
+def combined(outputs: np.ndarray) -> np.ndarray:
+    """The `combine` estimate (n, 2): ((y1 - y2), (y3 - y4)) x 15 N m."""
+    outputs = np.atleast_2d(outputs)
+    return np.column_stack([outputs[:, 0] - outputs[:, 1], outputs[:, 2] - outputs[:, 3]]) * TORQUE_SCALE_NM
+
+
+def frame_rms(dv: np.ndarray) -> np.ndarray:
+    """RMS over the 208 values of each frame's dV: the touch-detection statistic."""
+    dv = np.atleast_2d(dv)
+    return np.sqrt(np.mean(dv * dv, axis=1))
+
+
 @dataclass
 class NeuralSkinModel:
     """Reads a frame: dV from the no-touch baseline, scaled, -> SOM outputs (eq. 5) -> LMS (eq. 7)."""
@@ -52,14 +77,14 @@ class NeuralSkinModel:
 
     def touched(self, frames_v: np.ndarray) -> np.ndarray:
         """Whether each frame's dV rises above the noise threshold (RMS over the 208 values)."""
-        return _rms(np.atleast_2d(frames_v) - self.baseline_v) > self.touch_threshold_v
+        return frame_rms(np.atleast_2d(frames_v) - self.baseline_v) > self.touch_threshold_v
 
     def lms_outputs(self, frames_v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(winning SOM neuron (n,), the four LMS outputs (n, 4)); zero outputs for untouched frames."""
         dv = np.atleast_2d(frames_v) - self.baseline_v
         distances = self.som.distances(dv / self.input_scale_v)
         outputs = self.lms.predict(1.0 / (1.0 + distances))
-        outputs[_rms(dv) <= self.touch_threshold_v] = 0.0
+        outputs[frame_rms(dv) <= self.touch_threshold_v] = 0.0
         return np.argmin(distances, axis=1), outputs
 
     def save(self, path: Path) -> None:
@@ -94,7 +119,7 @@ class NeuralSkinModel:
                 lms.errors_ = data["lms_errors"].tolist()
                 scale, threshold = (float(x) for x in data["scalars"])
                 baseline = data["baseline_v"]
-        except (OSError, KeyError, ValueError, json.JSONDecodeError) as exc:
+        except (OSError, KeyError, ValueError, json.JSONDecodeError, zipfile.BadZipFile) as exc:
             raise SkinModelError(f"{path}: not a touchbench skin model ({exc})") from exc
         if metadata.get("format") != FORMAT_VERSION:
             raise SkinModelError(f"{path}: model format {metadata.get('format')}, expected {FORMAT_VERSION}")
@@ -106,11 +131,6 @@ class NeuralSkinModel:
                 "retrain with `touchbench train-skin`"
             )
         return cls(som, lms, baseline, scale, threshold, metadata)
-
-
-def _rms(dv: np.ndarray) -> np.ndarray:
-    """RMS over the 208 values of each frame's dV."""
-    return np.sqrt(np.mean(dv * dv, axis=1))
 
 
 def _jsonable(value: Any) -> Any:

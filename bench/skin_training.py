@@ -32,7 +32,7 @@ from bench.runner import simulate
 from bench.scenario import LoadedScenario, Scenario
 from bench.sensors.eit_skin import DEFAULT_SKIN_PROFILE, EITSkin, SkinProfile, sheet_of, skin_model_for
 from bench.sensors.torque import TORQUE_PROFILES
-from bench.skin_model import NeuralSkinModel, torque_channels
+from bench.skin_model import NeuralSkinModel, frame_rms, torque_channels
 
 TorqueSource = Literal["jaco", "ideal", "true"]
 GAP_S = 0.25
@@ -180,7 +180,7 @@ def fit_model(
     baseline = recording.frames_v[idle].mean(axis=0) if np.any(idle) else skin_model_for(load_robot(config.robot)).v0_v
     threshold = TOUCH_THRESHOLD_NOISE_FLOORS * noise_floor
     dv = recording.frames_v - baseline
-    touched = np.sqrt(np.mean(dv * dv, axis=1)) > threshold
+    touched = frame_rms(dv) > threshold
     scale = float(np.sqrt(np.mean(dv[touched] ** 2)))
     x = dv[touched] / scale
     som = KohonenSOM(16, 16, n_epochs=config.som_epochs, random_state=config.seed).fit(x)

@@ -149,6 +149,7 @@ class World:
                 set_torques(self._torques)
             step_simulation()
 
+
 def _rotation_rows(q: tuple[float, float, float, float]) -> tuple[tuple[float, float, float], ...]:
     """Rows of the rotation matrix of a unit quaternion (x, y, z, w)."""
     x, y, z, w = q

@@ -47,14 +47,19 @@ def _plain(node: Any, loc: Loc, positions: Positions) -> Any:
     """Turn ruamel's round-trip nodes into plain types, recording each value's (line, col), 1-based."""
     if isinstance(node, CommentedMap):
         out = {}
+        here = positions.get(loc, (1, 1))
         for key, value in node.items():
             key_loc = (*loc, str(key))
             try:
+                key_line, key_col = node.lc.key(key)
+            except (KeyError, TypeError):  # a key merged in with `<<:` has no position of its own
+                key_line, key_col = here[0] - 1, here[1] - 1
+            try:
                 line, col = node.lc.value(key)
             except (KeyError, TypeError):
-                line, col = node.lc.key(key)
+                line, col = key_line, key_col
             positions[key_loc] = (line + 1, col + 1)
-            positions[(*key_loc, "<key>")] = (node.lc.key(key)[0] + 1, node.lc.key(key)[1] + 1)
+            positions[(*key_loc, "<key>")] = (key_line + 1, key_col + 1)
             out[str(key)] = _plain(value, key_loc, positions)
         return out
     if isinstance(node, CommentedSeq):
@@ -97,8 +102,13 @@ def load_yaml(path: Path) -> tuple[Any, Positions]:
         raise InputError([Problem(name, line, col, "<yaml>", f"not valid YAML: {detail}")]) from exc
     except YAMLError as exc:
         raise InputError([Problem(name, 1, 1, "<yaml>", f"not valid YAML: {exc}")]) from exc
+    except RecursionError as exc:
+        raise InputError([Problem(name, 1, 1, "<yaml>", "not valid YAML: nested too deeply")]) from exc
     positions: Positions = {(): (1, 1)}
-    data = _plain(node, (), positions)
+    try:
+        data = _plain(node, (), positions)
+    except RecursionError as exc:
+        raise InputError([Problem(name, 1, 1, "<yaml>", "nested too deeply")]) from exc
     if data is None:
         raise InputError([Problem(name, 1, 1, "<file>", "the file is empty (no YAML data)")])
     return data, positions
@@ -189,4 +199,6 @@ def problems_from_validation(
 
 def _is_union_tag(part: Any) -> bool:
     """pydantic adds union member names (e.g. 'float', "literal['up',...]") to error locations."""
-    return isinstance(part, str) and (part in {"float", "int", "str"} or part.startswith(("literal[", "function-")))
+    return isinstance(part, str) and (
+        part in {"float", "int", "str"} or part.startswith(("literal[", "function-", "dict[", "list["))
+    )

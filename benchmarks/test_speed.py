@@ -45,3 +45,19 @@ def test_skin_frame(benchmark):
         return model.lms_outputs(frame_v)
 
     benchmark(frame)
+
+
+@pytest.mark.parametrize("case", ["fingertip-10mm", "worst-3x40mm"])
+def test_fast_forward_model(benchmark, case):
+    """FastSolver.delta_v alone (budget 0.2 ms a frame): a 10 mm fingertip, and three 40 mm contacts."""
+    from bench.sensors.eit_forward import FastSolver, build_mesh
+
+    mesh = build_mesh()
+    solver = FastSolver(mesh)
+    centres = [(0.16, 0.125)] if case.startswith("fingertip") else [(0.06, 0.07), (0.16, 0.18), (0.26, 0.07)]
+    radius = 0.010 if case.startswith("fingertip") else 0.040
+    inside = np.zeros(len(mesh.elements), dtype=bool)
+    for centre in centres:
+        inside |= np.linalg.norm(mesh.element_centers - np.array(centre), axis=1) <= radius
+    elements = np.flatnonzero(inside)
+    benchmark(solver.delta_v, elements, np.full(elements.size, 5.0))

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import matplotlib
@@ -32,6 +31,3 @@ def write_scenario(tmp_path):
         return path
 
     return write
-
-
-os.environ.setdefault("PYTHONHASHSEED", "0")

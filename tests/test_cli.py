@@ -175,3 +175,60 @@ def test_two_runs_are_identical(tmp_path):
     assert _comparable(summary_a) == _comparable(summary_b)
     assert all(r["seed"] == 3 for r in summary_a["runs"])
     assert "seed3" in traces_a[0].name
+
+
+def test_a_diverging_run_is_recorded_as_diverged(write_scenario):
+    """A 200 N push at the tip overpowers the 30 N m motors of the held arm: the joint leaves its limits."""
+    from bench.runner import run_episode
+    from bench.scenario import load_scenario
+
+    path = write_scenario(
+        "duration: 8.0\npushes:\n  - {start: 0.1, duration: 7.9, peak: 200, profile: step,"
+        " location: 0.41, direction: up}\n"
+    )
+    result = run_episode(load_scenario(path), "position")
+    assert result.status == "diverged" and "limit" in result.error
+    assert 0 < len(result.trace) < 800  # the trace so far is kept
+
+
+def test_a_bench_bug_is_recorded_as_crashed(write_scenario, monkeypatch):
+    from bench.runner import run_episode
+    from bench.scenario import load_scenario
+    from bench.world import World
+
+    def broken(self, *args):
+        raise RuntimeError("bench bug")
+
+    monkeypatch.setattr(World, "pushes_in_world", broken)
+    path = write_scenario(
+        "duration: 1.0\npushes:\n  - {start: 0.5, duration: 0.5, peak: 10, location: 0.3, direction: left}\n"
+    )
+    result = run_episode(load_scenario(path), "position")
+    assert result.status == "crashed" and "bench bug" in result.error
+    assert len(result.trace) == 51  # the trapezoid's force is 0 at t = 0.50 s; the first call is at 0.51 s
+
+
+def test_determinism_across_processes_and_hash_seeds(tmp_path):
+    """Two separate processes with different PYTHONHASHSEED give byte-identical traces."""
+    import os
+
+    outs = []
+    for hash_seed in ("1", "2"):
+        out = tmp_path / f"run{hash_seed}"
+        env = {**os.environ, "PYTHONHASHSEED": hash_seed}
+        proc = subprocess.run(
+            [sys.executable, "-m", "bench", "run", str(SCENARIOS / "skin" / "near_joint.yaml"), "--out", str(out)],
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+            timeout=600,
+            env=env,
+        )
+        assert proc.returncode == 0, proc.stderr[-2000:]
+        outs.append(out)
+    a, b = (sorted((o / "traces").iterdir()) for o in outs)
+    assert [p.name for p in a] == [p.name for p in b] and len(a) == len(controllers.names())
+    assert all(x.read_bytes() == y.read_bytes() for x, y in zip(a, b, strict=True))
+    assert _comparable(json.loads((outs[0] / "summary.json").read_text())) == _comparable(
+        json.loads((outs[1] / "summary.json").read_text())
+    )

@@ -153,7 +153,9 @@ def test_a_robot_without_the_skin_skips_the_skin_controller(tmp_path):
     shutil.copy(ROBOTS_DIR / "jaco2dof.urdf", tmp_path / "bare.urdf")
     descriptor = (ROBOTS_DIR / "jaco2dof.yaml").read_text()
     descriptor = descriptor.replace("name: jaco2dof", "name: bare").replace("urdf: jaco2dof.urdf", "urdf: bare.urdf")
-    (tmp_path / "bare.yaml").write_text(descriptor.replace("sensors: [joint_torque, eit_skin]", "sensors: [joint_torque]"))
+    (tmp_path / "bare.yaml").write_text(
+        descriptor.replace("sensors: [joint_torque, eit_skin]", "sensors: [joint_torque]")
+    )
     (tmp_path / "s.yaml").write_text("robot: bare.yaml\nduration: 0.5\npushes: []\n")
     scenario = load_scenario(tmp_path / "s.yaml")
     skipped = run_episode(scenario, "skin")

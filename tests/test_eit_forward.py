@@ -3,7 +3,6 @@ pyEIT's own FEM, why a linearisation would not do, per-call cost, and the on-dis
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 import numpy as np
@@ -59,23 +58,6 @@ def disc_touching(mesh: ef.SkinMesh, center, radius: float) -> np.ndarray:
 
 def rel_err(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.linalg.norm(a - b) / np.linalg.norm(b))
-
-
-def median_call_s(fn, calls: int = 300, warmup: int = 20) -> float:
-    """Median wall time of fn() over calls, after a short warm-up."""
-    for _ in range(warmup):
-        fn()
-    times = np.empty(calls)
-    for i in range(calls):
-        t0 = time.perf_counter()
-        fn()
-        times[i] = time.perf_counter() - t0
-    return float(np.median(times))
-
-
-def best_median_s(fn, tries: int = 3) -> float:
-    """The best of a few medians: the machine is shared and noisy, the cost we guarantee is the quiet one."""
-    return min(median_call_s(fn) for _ in range(tries))
 
 
 # ----------------------------------------------------------------------------------------------------- protocol
@@ -238,7 +220,7 @@ def test_dv_scales_with_inverse_baseline(mesh, fast):
     np.testing.assert_allclose(other.delta_v(idx, 2.0 * 5.0), 0.5 * fast.delta_v(idx, 5.0), rtol=1e-9, atol=1e-14)
 
 
-def test_first_order_jacobian_is_not_enough(mesh, full, fast, capsys):
+def test_first_order_jacobian_is_not_enough(mesh, full, fast):
     # pyEIT 1.2.4's compute_jac returns R Ke u per element, i.e. -dV/dsigma; the linearised change is -J dsigma
     jac, v0 = full.forward.compute_jac(perm=np.full(mesh.n_elements, ef.BASELINE_CONDUCTIVITY))
     np.testing.assert_allclose(v0, fast.v0, rtol=0, atol=1e-10 * np.abs(v0).max())
@@ -248,36 +230,9 @@ def test_first_order_jacobian_is_not_enough(mesh, full, fast, capsys):
         exact = fast.delta_v(idx, ratio)
         linear = -jac[:, idx].sum(axis=1) * (ratio - 1.0) * ef.BASELINE_CONDUCTIVITY
         errs[ratio] = rel_err(linear, exact)
-    with capsys.disabled():
-        print(f"\n[eit] linearised dV relative error, 20 mm contact: {errs}")
     assert errs[1.05] < 0.05  # the Jacobian itself is right: good for a light touch ...
     assert errs[10.0] > 0.10  # ... but far off for a firm one (it is ~4x, >100% already at 4x)
     assert errs[4.0] > 1.0
-
-
-# ---------------------------------------------------------------------------------------------------------- cost
-
-
-def test_per_call_cost(mesh, full, fast, capsys):
-    typical = disc_touching(mesh, [0.16, 0.125], 0.010)
-    assert 10 <= typical.size <= 30
-    t_typical = best_median_s(lambda: fast.delta_v(typical, 5.0))
-    centers = ([0.06, 0.07], [0.16, 0.18], [0.26, 0.07])  # three 40 mm contacts, disjoint, on the sheet
-    worst = np.unique(np.concatenate([disc_touching(mesh, c, 0.040) for c in centers]))
-    t_worst = best_median_s(lambda: fast.delta_v(worst, 5.0), tries=2)
-    sigma = np.full(mesh.n_elements, ef.BASELINE_CONDUCTIVITY)
-    sigma[worst] = 5.0
-    t_full = min(median_call_s(lambda: full.solve(sigma), calls=5, warmup=1) for _ in range(2))
-    m_typical = np.unique(mesh.elements[typical]).size
-    m_worst = np.unique(mesh.elements[worst]).size
-    with capsys.disabled():
-        print(
-            f"\n[eit] FastSolver.delta_v median: typical 10 mm ({typical.size} elements, {m_typical} nodes) "
-            f"{t_typical * 1e3:.3f} ms; worst 3 x 40 mm ({worst.size} elements, {m_worst} nodes) "
-            f"{t_worst * 1e3:.3f} ms ({t_worst / 2e-4:.1f}x the 0.2 ms budget); FullSolver.solve {t_full * 1e3:.1f} ms"
-        )
-    assert t_typical <= 2e-4
-    assert t_worst < t_full / 5
 
 
 # --------------------------------------------------------------------------------------------------------- cache
@@ -285,15 +240,11 @@ def test_per_call_cost(mesh, full, fast, capsys):
 
 def test_solver_cache(mesh, tmp_path, monkeypatch):
     monkeypatch.setenv("TOUCHBENCH_CACHE", str(tmp_path))
-    t0 = time.perf_counter()
     first = ef.FastSolver(mesh)
-    t_build = time.perf_counter() - t0
     assert not first.loaded_from_cache and first.cache_path.parent == tmp_path and first.cache_path.exists()
     assert not list(tmp_path.glob("*.tmp"))  # atomic write left no temp file
-    t_load = min(_timed_construct(mesh) for _ in range(3))
     second = ef.FastSolver(mesh)
     assert second.loaded_from_cache
-    assert t_load < 0.5 * t_build, (t_load, t_build)
     np.testing.assert_array_equal(second.v0, first.v0)
     idx = disc(mesh, [0.2, 0.1], 0.015)
     np.testing.assert_array_equal(second.delta_v(idx, 8.0), first.delta_v(idx, 8.0))
@@ -318,10 +269,3 @@ def test_solver_cache(mesh, tmp_path, monkeypatch):
     before = sorted(p.name for p in tmp_path.iterdir())
     assert not ef.FastSolver(mesh, baseline_conductivity=4.0, cache=False).loaded_from_cache
     assert sorted(p.name for p in tmp_path.iterdir()) == before
-
-
-def _timed_construct(mesh: ef.SkinMesh) -> float:
-    t0 = time.perf_counter()
-    solver = ef.FastSolver(mesh)
-    assert solver.loaded_from_cache
-    return time.perf_counter() - t0

@@ -91,6 +91,7 @@ def test_frames_come_at_40_hz_quantised_and_seeded(skin):
     np.testing.assert_allclose(frame / step, np.round(frame / step), atol=1e-6)
     again = EITSkin(skin, np.random.default_rng(1))
     np.testing.assert_array_equal(again.read(0.0, [])[0], EITSkin(skin, np.random.default_rng(1)).read(0.0, [])[0])
+    assert not np.array_equal(again.read(0.0, [])[0], EITSkin(skin, np.random.default_rng(2)).read(0.0, [])[0])
     assert rms(frame - skin.v0_v) == pytest.approx(EITSkin.noise_floor_for(DEFAULT_SKIN_PROFILE), rel=0.2)
 
 

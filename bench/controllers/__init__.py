@@ -3,6 +3,7 @@ entry-point group (`name = "package.module:ControllerClass"`)."""
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Mapping
 from importlib.metadata import entry_points
 from typing import Any
@@ -42,8 +43,11 @@ def _load_entry_points() -> None:
     if _entry_points_loaded:
         return
     _entry_points_loaded = True
-    for ep in entry_points(group=ENTRY_POINT_GROUP):
-        register(ep.load())
+    for ep in sorted(entry_points(group=ENTRY_POINT_GROUP), key=lambda e: e.name):
+        try:
+            register(ep.load())
+        except Exception as exc:  # a broken plugin must not take the built-ins down with it
+            warnings.warn(f"touchbench: controller plugin {ep.name!r} ({ep.value}) not loaded: {exc}", stacklevel=2)
 
 
 def names() -> list[str]:

@@ -13,19 +13,18 @@ from dataclasses import dataclass, field
 from typing import ClassVar, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict
+from pydantic import BaseModel
 
 from bench.robot import RobotDescriptor
+from bench.strict import StrictModel
 
 CommandKind = Literal["joint_position", "joint_torque"]
 # Observation names a controller may ask for; the runner computes only what is asked.
 OBSERVATIONS = frozenset({"joint_state", "joint_torque", "eit_skin"})
 
 
-class ControllerParams(BaseModel):
+class ControllerParams(StrictModel):
     """Base of every controller's parameters: strict, unknown keys rejected."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
 
 @dataclass(frozen=True)

@@ -50,7 +50,6 @@ class SkinController(Controller):
         super().__init__(robot, params, **kwargs)
         self.model = load_skin_model(self.params.model_path)
         self.law = self.params.law(robot, self.rate_hz)
-        self.torque_scale_nm = 15.0  # paper Fig. 8
 
     def reset(self, *, seed: int) -> None:
         self._started = False
@@ -67,21 +66,19 @@ class SkinController(Controller):
         return Command(self.command_kind, q_ref, tau_est_nm=self._estimate.copy(), extras=dict(self._extras))
 
     def _read(self, frame_v: np.ndarray) -> np.ndarray:
+        from bench.skin_model import combined, winner_take_all
+
         winner, outputs = self.model.lms_outputs(frame_v)
-        y = outputs[0]
-        touched = bool(self.model.touched(frame_v)[0])
+        touched = bool(np.any(outputs[0] != 0.0))  # lms_outputs zeroes the frames without a touch
         self._extras = {
             "skin_touch": float(touched),
             "skin_winner": float(winner[0]) if touched else -1.0,
-            **{f"lms{i + 1}": float(v) for i, v in enumerate(y)},
+            **{f"lms{i + 1}": float(v) for i, v in enumerate(outputs[0])},
         }
-        estimate = np.zeros(self.robot.dof)
-        if not touched:
-            return estimate
-        if self.params.combine:
-            estimate[:2] = ((y[0] - y[1]) * self.torque_scale_nm, (y[2] - y[3]) * self.torque_scale_nm)
-            return estimate
-        w = int(np.argmax(y))
-        # Neurons: +tau1, -tau1, +tau2, -tau2 (paper Fig. 8).
-        estimate[w // 2] = (1.0 if w % 2 == 0 else -1.0) * self.torque_scale_nm * max(y[w], 0.0)
-        return estimate
+        return (combined if self.params.combine else winner_take_all)(outputs)[0]
+
+    @classmethod
+    def unsupported_reason(cls, robot: RobotDescriptor, scenario_kind: str) -> str | None:
+        if robot.dof != 2:
+            return f"skin drives two joints (four LMS neurons); robot {robot.name} has {robot.dof}"
+        return super().unsupported_reason(robot, scenario_kind)

@@ -25,8 +25,7 @@ class LMSNeurons:
     def fit(self, X: np.ndarray, D: np.ndarray) -> LMSNeurons:
         """Start from zero weights and train n_epochs shuffled passes; errors_ holds each epoch's RMS."""
         X, D = np.asarray(X, dtype=float), np.asarray(D, dtype=float)
-        self.weights_ = np.zeros((X.shape[1], D.shape[1]))
-        self.errors_ = []
+        self._initialise(X, D)
         rng = np.random.default_rng(self.random_state)
         rate = self.learning_rate
         for _ in range(self.n_epochs):
@@ -40,10 +39,13 @@ class LMSNeurons:
         """One online pass at the current rate (learning_rate before any fit)."""
         X, D = np.asarray(X, dtype=float), np.asarray(D, dtype=float)
         if not hasattr(self, "weights_"):
-            self.weights_ = np.zeros((X.shape[1], D.shape[1]))
-            self.errors_ = []
+            self._initialise(X, D)
         self._partial_fit(X, D, self.learning_rate)
         return self
+
+    def _initialise(self, X: np.ndarray, D: np.ndarray) -> None:
+        self.weights_ = np.zeros((X.shape[1], D.shape[1]))
+        self.errors_: list[float] = []
 
     def _partial_fit(self, X: np.ndarray, D: np.ndarray, rate: float) -> None:
         w = self.weights_

@@ -44,14 +44,19 @@ class KohonenSOM:
         rows, cols = np.divmod(np.arange(self.n_neurons), self.n_cols)
         return np.column_stack([rows, cols]).astype(float)
 
-    def fit(self, X: np.ndarray) -> KohonenSOM:
-        """Initialise from random samples and train n_epochs passes, each over at most max_samples
-        samples of X drawn without replacement (all of X, shuffled, when it is smaller)."""
-        X = np.asarray(X, dtype=float)
+    def _initialise(self, X: np.ndarray) -> np.random.Generator:
+        """Weights from random samples of X; returns the generator for the rest of the fit."""
         rng = np.random.default_rng(self.random_state)
         self.weights_ = X[rng.choice(len(X), self.n_neurons, replace=len(X) < self.n_neurons)].copy()
         self.grid_ = self._grid()
         self.n_seen_ = 0
+        return rng
+
+    def fit(self, X: np.ndarray) -> KohonenSOM:
+        """Initialise from random samples and train n_epochs passes, each over at most max_samples
+        samples of X drawn without replacement (all of X, shuffled, when it is smaller)."""
+        X = np.asarray(X, dtype=float)
+        rng = self._initialise(X)
         per_epoch = min(len(X), self.max_samples)
         self._total_steps = self.n_epochs * per_epoch
         for _ in range(self.n_epochs):
@@ -62,10 +67,7 @@ class KohonenSOM:
         """One online pass of eq. (4) over X, in order, continuing the decay schedule."""
         X = np.asarray(X, dtype=float)
         if not hasattr(self, "weights_"):
-            rng = np.random.default_rng(self.random_state)
-            self.weights_ = X[rng.choice(len(X), self.n_neurons, replace=len(X) < self.n_neurons)].copy()
-            self.grid_ = self._grid()
-            self.n_seen_ = 0
+            self._initialise(X)
             self._total_steps = len(X)
         total = max(self._total_steps, 1)
         start_radius = self.radius if self.radius is not None else max(self.n_rows, self.n_cols) / 2.0

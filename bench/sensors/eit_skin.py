@@ -14,15 +14,14 @@ import json
 import math
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from bench.sensors.contact import CoverageModel, Patch, SheetGeometry
+from bench.strict import StrictModel
 
 
-class SkinProfile(BaseModel):
+class SkinProfile(StrictModel):
     """Every parameter of the simulated skin; a trained skin model is valid only for the same profile."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
     frame_rate_hz: float = Field(40.0, gt=0, description="paper II-B: real-time acquisition at 40 Hz")
     mesh_elements: int = Field(1750, ge=500, le=5000, description="FEM mesh size target")
@@ -102,14 +101,12 @@ class EITSkin:
         self._period_s = 1.0 / self.profile.frame_rate_hz
         self._next_frame_t = 0.0
         self.frame_v = self._digitise(model.v0_v)
-        self.frame_index = -1
 
     def read(self, t: float, patches: list[Patch]) -> tuple[np.ndarray, bool]:
         """The latest frame (208 volts) at time t and whether it is new at this call."""
         if t + 1e-9 < self._next_frame_t:
             return self.frame_v, False
         self._next_frame_t += self._period_s
-        self.frame_index += 1
         self.frame_v = self._digitise(self.model.v0_v + self.model.delta_v(patches))
         return self.frame_v, True
 

@@ -11,15 +11,15 @@ from __future__ import annotations
 from collections import deque
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
+
+from bench.strict import StrictModel
 
 
-class TorqueSensorProfile(BaseModel):
+class TorqueSensorProfile(StrictModel):
     """Corruption parameters of a joint torque sensor (per joint, same for all joints)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
-
-    rate_hz: float = Field(100.0, gt=0, le=1000, description="sample rate, Hz")
+    rate_hz: float = Field(100.0, gt=0, le=100, description="sample rate, Hz; at most the 100 Hz it is read at")
     noise_std_nm: float = Field(ge=0, description="white noise, N m (1 sigma)")
     bias_std_nm: float = Field(ge=0, description="initial offset per joint, N m (1 sigma)")
     bias_drift_nm_per_sqrt_s: float = Field(ge=0, description="random-walk drift of the offset")

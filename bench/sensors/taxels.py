@@ -1,0 +1,261 @@
+"""A gridded tactile array ("taxels"): resistive cells on a regular grid, read as one voltage per cell.
+
+Why: the Wang-Li hybrid impedance controller (Wang and Li 2010, "A study on a robotic arm contacting
+with human skin using tactile sensing feedback strategies", ROBIO 2010) senses contact with a Weiss
+Robotics DSA 9205 pad read by a DSACON32-H controller: a grid of resistive cells at 3.4 mm spatial
+resolution (paper II), each cell's "texel voltage" rising with the load on it and saturating under high
+pressure (paper VI-D); the pad's cells are 6 x 14 and its range about 250 kPa (Weiss's figures as given
+to us, not checked against a datasheet). The paper's tactile sensing feedback strategies (Table I) read
+from one frame: I whether contact occurred, II the distribution of the contact points, III the contact
+area from the number of contacted cells, IV the pressures of critical points. touchbench models such an
+array covering the link's skin-covered section (the same sheet and contact patches as the EIT skin,
+bench.sensors.contact) and also small pads.
+
+The model:
+- Grid (TaxelGrid): cells at the nominal pitch along the link, from the sheet's start. Around a closed
+  circumference a whole number of cells must tile it, so on a wrapping sheet the around pitch is
+  width / n_v (3.425 mm on the 250 mm jaco2dof sheet, 0.7% above nominal) and the seam has no blind
+  strip; a flat pad (wraps=False) keeps the nominal pitch both ways.
+- Touch -> cell pressure: a resistive cell integrates the load over its electrode, so each cell reads
+  the mean pressure over its area: the patch pressure times the covered fraction of the cell, from
+  subsamples x subsamples points per cell inside a bounding-box window per patch (subsamples=1 samples
+  only the cell centre: the cell reads the patch pressure if the disc covers its centre). Patches over
+  the seam are split with Patch.images; several patches on one cell add.
+- Cell pressure -> volts: V = full_scale * tanh(3 p / p_sat) (ASSUMPTION: a saturating monotonic curve
+  reaching 99.5% of full scale at the pad's range; Weiss publishes no transfer curve we could cite).
+- Acquisition (TaxelArray): frames at the profile's rate, held between frames (like EITSkin.read), white
+  noise and an ADC over [0, full_scale], all from the run's own generator.
+- Read-out (read_contact): the pressed cells (volts above the threshold), their pressures from the
+  inverse curve, and Table I's quantities from them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydantic import Field, model_validator
+
+from bench.sensors.contact import Patch, SheetGeometry
+from bench.strict import StrictModel
+
+SATURATION_SHARPNESS = 3.0  # tanh(3) = 0.995: the curve reaches 99.5% of full scale at saturation_pa (ASSUMPTION)
+_FLOOR_TOLERANCE = 1e-9  # 6 * 3.4 mm / 3.4 mm is 5.999... in floating point: count it as 6 cells
+
+
+class TaxelProfile(StrictModel):
+    """Every parameter of the simulated tactile array's cells and acquisition."""
+
+    pitch_m: float = Field(0.0034, gt=0, description="cell pitch: Weiss DSA 9205, 3.4 mm spatial resolution (paper II)")
+    frame_rate_hz: float = Field(
+        100.0, gt=0, description="frames per second: ASSUMPTION, the controllers' 100 Hz cycle (the paper gives none)"
+    )
+    saturation_pa: float = Field(250e3, gt=0, description="pressure range: about 250 kPa (Weiss pad); cells saturate")
+    full_scale_v: float = Field(3.3, gt=0, description="cell voltage at saturation and ADC span top (ASSUMPTION)")
+    noise_std_v: float = Field(0.005, ge=0, description="analogue noise per cell before the ADC, 1 sigma (ASSUMPTION)")
+    adc_bits: int = Field(12, ge=1, le=24, description="ADC resolution over [0, full_scale_v] (ASSUMPTION)")
+    press_threshold_v: float = Field(
+        0.05,
+        gt=0,
+        description="a cell counts as pressed above this: ASSUMPTION, 10 noise sigmas, so noise alone never presses a "
+        "cell (P ~ 1e-23 per cell and frame) while a 1 N fingertip (3.2 kPa, ~0.13 V) is well above it",
+    )
+
+    @model_validator(mode="after")
+    def _threshold_within_span(self) -> TaxelProfile:
+        if self.press_threshold_v >= self.full_scale_v:
+            raise ValueError("press_threshold_v must be below full_scale_v")
+        return self
+
+    def fingerprint(self) -> str:
+        """A short stable hash of every field, to key caches and results on the profile."""
+        return hashlib.sha256(json.dumps(self.model_dump(), sort_keys=True).encode()).hexdigest()[:16]
+
+    @property
+    def adc_step_v(self) -> float:
+        """One ADC count in volts."""
+        return self.full_scale_v / (2**self.adc_bits - 1)
+
+
+DEFAULT_TAXEL_PROFILE = TaxelProfile()
+
+
+def pressure_to_voltage(pressure_pa: np.ndarray | float, profile: TaxelProfile) -> np.ndarray:
+    """Noise-free cell voltage of a pressure: 0 at 0, monotonic, saturating at the pad's range (ASSUMPTION:
+    full_scale * tanh(3 p / p_sat); the paper shows only that texel voltages saturate under high pressure)."""
+    p = np.maximum(np.asarray(pressure_pa, dtype=float), 0.0)
+    return profile.full_scale_v * np.tanh(SATURATION_SHARPNESS * p / profile.saturation_pa)
+
+
+def voltage_to_pressure(volts: np.ndarray | float, profile: TaxelProfile) -> np.ndarray:
+    """The inverse curve, as a controller would calibrate it; volts at or above the curve's value at
+    saturation (the top 0.5% of the span) read as saturation_pa, a saturated cell reporting its range."""
+    top = math.tanh(SATURATION_SHARPNESS)
+    ratio = np.clip(np.asarray(volts, dtype=float) / profile.full_scale_v, 0.0, top)
+    return profile.saturation_pa / SATURATION_SHARPNESS * np.arctanh(ratio)
+
+
+@dataclass(frozen=True)
+class TaxelGrid:
+    """Cell centres on a sheet (u along, v around), from a SheetGeometry and the pitch."""
+
+    sheet: SheetGeometry
+    pitch_m: float
+    subsamples: int = 8  # points per cell side for the covered fraction; 1 = the cell centre only
+    wraps: bool = True  # v is closed (a sheet round the link, seam at v = 0 = width); False: a flat pad
+    centres: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if not self.pitch_m > 0 or self.subsamples < 1:
+            raise ValueError("pitch_m must be > 0 and subsamples >= 1")
+        if self.n_u < 1 or self.n_v < 1 or (self.wraps and self.n_v < 3):
+            raise ValueError(f"sheet {self.sheet} holds no grid at pitch {self.pitch_m} m")
+        iu, iv = np.meshgrid(np.arange(self.n_u), np.arange(self.n_v), indexing="ij")
+        centres = np.column_stack([(iu.ravel() + 0.5) * self.pitch_u_m, (iv.ravel() + 0.5) * self.pitch_v_m])
+        centres.flags.writeable = False
+        object.__setattr__(self, "centres", centres)
+
+    @classmethod
+    def of_sheet(cls, sheet: SheetGeometry, pitch_m: float, *, subsamples: int = 8, wraps: bool = True) -> TaxelGrid:
+        """The grid of cells at pitch_m covering a sheet."""
+        return cls(sheet, pitch_m, subsamples, wraps)
+
+    @property
+    def n_u(self) -> int:
+        """Cells along the link: floor(length / pitch)."""
+        return math.floor(self.sheet.length_m / self.pitch_m + _FLOOR_TOLERANCE)
+
+    @property
+    def n_v(self) -> int:
+        """Cells around the link: floor(width / pitch)."""
+        return math.floor(self.sheet.width_m / self.pitch_m + _FLOOR_TOLERANCE)
+
+    @property
+    def n_cells(self) -> int:
+        """Cells in the grid."""
+        return self.n_u * self.n_v
+
+    @property
+    def pitch_u_m(self) -> float:
+        """Cell pitch along: the nominal pitch."""
+        return self.pitch_m
+
+    @property
+    def pitch_v_m(self) -> float:
+        """Cell pitch around: width / n_v on a wrapping sheet (whole cells tile the circumference), else nominal."""
+        return self.sheet.width_m / self.n_v if self.wraps else self.pitch_m
+
+    @property
+    def cell_area_m2(self) -> float:
+        """One cell's area: pitch^2 (pitch x around pitch on a wrapping sheet)."""
+        return self.pitch_u_m * self.pitch_v_m
+
+    def pressures(self, patches: list[Patch]) -> np.ndarray:
+        """(n_cells,) Pa: each cell's mean pressure over its area from the patches on it (seam-split patches
+        via Patch.images, overlapping patches add), 0 elsewhere; computed in a bounding-box window per patch."""
+        field_pa = np.zeros((self.n_u, self.n_v))
+        offsets = (np.arange(self.subsamples) + 0.5) / self.subsamples  # sample points within a cell, in pitches
+        pu, pv = self.pitch_u_m, self.pitch_v_m
+        for patch in patches:
+            if patch.pressure_pa <= 0.0 or patch.radius_m <= 0.0 or not patch.touches(self.sheet):
+                continue
+            r = patch.radius_m
+            if self.wraps:
+                centres = dataclasses.replace(patch, v_m=patch.v_m % self.sheet.width_m).images(self.sheet)
+            else:
+                centres = [(patch.u_m, patch.v_m)]
+            for cu, cv in centres:
+                iu0, iu1 = max(0, math.floor((cu - r) / pu)), min(self.n_u, math.floor((cu + r) / pu) + 1)
+                iv0, iv1 = max(0, math.floor((cv - r) / pv)), min(self.n_v, math.floor((cv + r) / pv) + 1)
+                if iu0 >= iu1 or iv0 >= iv1:
+                    continue
+                du = ((np.arange(iu0, iu1)[:, None] + offsets) * pu - cu) ** 2  # (window u, subsamples)
+                dv = ((np.arange(iv0, iv1)[:, None] + offsets) * pv - cv) ** 2  # (window v, subsamples)
+                inside = du[:, None, :, None] + dv[None, :, None, :] <= r * r
+                field_pa[iu0:iu1, iv0:iv1] += inside.mean(axis=(2, 3)) * patch.pressure_pa
+        return field_pa.ravel()
+
+
+class TaxelArray:
+    """The acquisition: frames of cell volts at the profile's rate with noise and ADC quantisation, held between."""
+
+    def __init__(self, grid: TaxelGrid, profile: TaxelProfile, rng: np.random.Generator):
+        self.grid = grid
+        self.profile = profile
+        self._rng = rng
+        self._period_s = 1.0 / profile.frame_rate_hz
+        self._next_frame_t = 0.0
+        self.frame_v = self._digitise(np.zeros(grid.n_cells))
+        self.frame_index = -1
+
+    def read(self, t: float, patches: list[Patch]) -> tuple[np.ndarray, bool]:
+        """The latest frame ((n_cells,) volts) at time t and whether it is new at this call."""
+        if t + 1e-9 < self._next_frame_t:
+            return self.frame_v, False
+        self._next_frame_t += self._period_s
+        self.frame_index += 1
+        self.frame_v = self._digitise(pressure_to_voltage(self.grid.pressures(patches), self.profile))
+        return self.frame_v, True
+
+    def pressed(self, frame_v: np.ndarray) -> np.ndarray:
+        """Bool mask of the pressed cells: volts above the profile's threshold."""
+        return np.asarray(frame_v) > self.profile.press_threshold_v
+
+    def _digitise(self, volts: np.ndarray) -> np.ndarray:
+        p = self.profile
+        noisy = self._rng.standard_normal(volts.shape)  # in place from here: this runs every frame on every cell
+        noisy *= p.noise_std_v
+        noisy += volts
+        np.clip(noisy, 0.0, p.full_scale_v, out=noisy)
+        noisy *= 1.0 / p.adc_step_v
+        np.rint(noisy, out=noisy)
+        noisy *= p.adc_step_v
+        return noisy
+
+
+@dataclass(frozen=True)
+class TaxelContact:
+    """What the Wang-Li tactile sensing strategies (Table I) read from one frame."""
+
+    detected: bool  # strategy I: any pressed cell
+    n_pressed: int  # strategy III: the number of contacted cells
+    area_m2: float  # strategy III: n_pressed * cell area
+    force_n: float  # sum of estimated pressure * cell area over the pressed cells
+    centroid_u_m: float  # strategy II: pressure-weighted centroid of the pressed cells; nan without contact
+    centroid_v_m: float  # ... circular mean around a wrapping sheet, in [0, width]; nan without contact
+    max_pressure_pa: float  # strategy IV: the highest estimated cell pressure
+    voltage_sum_v: float  # sum of the pressed cells' texel voltages (what the paper plots, Figs. 5-7)
+
+
+def read_contact(grid: TaxelGrid, frame_v: np.ndarray, profile: TaxelProfile) -> TaxelContact:
+    """Strategies I-IV's quantities from one frame: pressed cells, their area, force, centroid and peak pressure."""
+    frame_v = np.asarray(frame_v)
+    pressed = np.flatnonzero(frame_v > profile.press_threshold_v)
+    if pressed.size == 0:
+        return TaxelContact(False, 0, 0.0, 0.0, math.nan, math.nan, 0.0, 0.0)
+    volts = frame_v[pressed]
+    p = voltage_to_pressure(volts, profile)
+    total = float(p.sum())
+    uv = grid.centres[pressed]
+    centroid_u = float(p @ uv[:, 0]) / total
+    if grid.wraps:
+        width = grid.sheet.width_m
+        angle = uv[:, 1] * (2.0 * math.pi / width)
+        mean_angle = math.atan2(float(p @ np.sin(angle)), float(p @ np.cos(angle)))
+        centroid_v = (mean_angle % (2.0 * math.pi)) * width / (2.0 * math.pi)
+    else:
+        centroid_v = float(p @ uv[:, 1]) / total
+    return TaxelContact(
+        detected=True,
+        n_pressed=int(pressed.size),
+        area_m2=pressed.size * grid.cell_area_m2,
+        force_n=total * grid.cell_area_m2,
+        centroid_u_m=centroid_u,
+        centroid_v_m=centroid_v,
+        max_pressure_pa=float(p.max()),
+        voltage_sum_v=float(volts.sum()),
+    )
