@@ -18,16 +18,17 @@ from bench.scenario import LoadedScenario, Scenario
 from bench.sensors.torque import TORQUE_PROFILES
 from bench.world import World
 
-BOUNDS = {"position": 3.0, "admittance": 3.0, "skin": 5.0}
+BOUNDS = {"position": 3.0, "admittance": 3.0, "skin": 5.0, "hybrid": 8.0}
 BASELINE = "test_plain_step_baseline"
 PERIOD_TEST = "test_control_period"
 BENCH_DURATION_S = 60.0
 
 
 def bench_scenario(robot_name: str = "jaco2dof") -> LoadedScenario:
-    """Pushes left and right at the tip, back to back, so that a push acts in every period."""
+    """Pushes left and right at 0.35 m (on the skin and the taxel array), back to back: a push acts in
+    every period."""
     pushes = [
-        {"start": 2.0 * i, "duration": 2.0, "peak": 30.0, "location": 0.41, "direction": "left" if i % 2 else "right"}
+        {"start": 2.0 * i, "duration": 2.0, "peak": 30.0, "location": 0.35, "direction": "left" if i % 2 else "right"}
         for i in range(int(BENCH_DURATION_S / 2.0))
     ]
     spec = Scenario.model_validate({"name": "benchmark", "duration": BENCH_DURATION_S, "pushes": pushes})
@@ -51,14 +52,17 @@ class ControlPeriodBench:
             self.controller_name, self.scenario.robot, None, self.scenario.sensor_profiles
         )
         self.loop = _EpisodeLoop(self.scenario, controller, seed=0, gui=False)
+        self.ticks_per_period = round(controller.rate_hz / 100.0)
         self.k = 0
 
     def period(self) -> None:
-        if self.k == self.loop.n_samples:
-            self.loop.close()
-            self._new_loop()
-        self.loop._tick(self.k)
-        self.k += 1
+        """10 ms simulated: one tick of a 100 Hz controller, two of a 200 Hz one."""
+        for _ in range(self.ticks_per_period):
+            if self.k == self.loop.n_samples:
+                self.loop.close()
+                self._new_loop()
+            self.loop._tick(self.k)
+            self.k += 1
 
     def __enter__(self) -> ControlPeriodBench:
         return self

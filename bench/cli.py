@@ -35,7 +35,7 @@ def _parser() -> argparse.ArgumentParser:
 
     run = sub.add_parser("run", help="run scenarios with controllers, print the comparison, write results")
     run.add_argument("paths", nargs="+", type=Path, help="scenario files or directories")
-    run.add_argument("--controllers", help=f"comma-separated names (default: all: {','.join(controllers.names())})")
+    run.add_argument("--controllers", help=f"comma-separated names (default: {','.join(controllers.default_names())})")
     run.add_argument("--out", type=Path, help="results directory (default: results/<UTC time>)")
     run.add_argument("--seed", type=int, help="override every scenario's seed")
     run.add_argument("--gui", action="store_true", help="watch in PyBullet's window (slow; one at a time)")
@@ -72,7 +72,7 @@ def _load(paths: list[Path]) -> list[LoadedScenario]:
 
 def _controller_names(arg: str | None) -> list[str]:
     if not arg:
-        return controllers.names()
+        return controllers.default_names()
     names = list(dict.fromkeys(n.strip() for n in arg.split(",") if n.strip()))
     for name in names:
         try:
@@ -144,7 +144,8 @@ def cmd_list(args: argparse.Namespace) -> int:
     for name in controllers.names():
         cls = controllers.get(name)
         observes = ", ".join(sorted(cls.observations))
-        print(f"controller {name}: {cls.command_kind} at {cls.rate_hz:g} Hz, observes {observes}")
+        default = "" if cls.in_default_runs else " (not in default runs: name it with --controllers)"
+        print(f"controller {name}: {cls.command_kind} at {cls.rate_hz:g} Hz, observes {observes}{default}")
     print("torque sensor profiles:", ", ".join(TORQUE_PROFILES))
     files, _ = find_scenario_files([SCENARIOS_DIR])
     print("scenarios:")

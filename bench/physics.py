@@ -174,6 +174,28 @@ class Physics:
         zero = [0.0] * len(self._joints)
         return np.array(self._client.calculateInverseDynamics(self._body, _dof_list(q, self._joints), zero, zero))
 
+    def mass_matrix(self, q: np.ndarray) -> np.ndarray:
+        """M(q), (dof, dof): movable joints only, a list (numpy crashes it, a long list corrupts M)."""
+        return np.array(self._client.calculateMassMatrix(self._body, _dof_list(q, self._joints)))
+
+    def bias_torque(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
+        """C(q, q') q' + g(q): inverse dynamics at zero acceleration."""
+        zero = [0.0] * len(self._joints)
+        return np.array(
+            self._client.calculateInverseDynamics(
+                self._body, _dof_list(q, self._joints), _dof_list(qdot, self._joints), zero
+            )
+        )
+
+    def jacobian(self, link: int, point_from_com: list[float], q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(Jv, Jw), each (3, dof), of a point given relative to the link's centre of mass."""
+        self._check_link(link)
+        zero = [0.0] * len(self._joints)
+        jv, jw = self._client.calculateJacobian(
+            self._body, link, point_from_com, _dof_list(q, self._joints), zero, zero
+        )
+        return np.array(jv), np.array(jw)
+
     def _check_link(self, link: int) -> None:
         if self._body is None or not 0 <= link < self._num_joints:
             raise IndexError(f"link index {link} out of range 0..{self._num_joints - 1} (heap safety)")

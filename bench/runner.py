@@ -88,8 +88,8 @@ def _push_force(push, n_steps: int) -> _PushForce:
 
 def seeds_for(seed: int) -> dict[str, np.random.SeedSequence]:
     """One independent seed sequence per random object of a run, derived from the scenario seed."""
-    torque_sensor, controller, skin = np.random.SeedSequence(seed).spawn(3)
-    return {"torque_sensor": torque_sensor, "controller": controller, "eit_skin": skin}
+    torque_sensor, controller, skin, taxels = np.random.SeedSequence(seed).spawn(4)
+    return {"torque_sensor": torque_sensor, "controller": controller, "eit_skin": skin, "taxels": taxels}
 
 
 def run_episode(
@@ -176,6 +176,22 @@ class _EpisodeLoop:
             from bench.sensors.eit_skin import EITSkin, skin_model_for
 
             self.skin = EITSkin(skin_model_for(self.robot), np.random.default_rng(seeds["eit_skin"]))
+        self.taxels = None
+        if "taxels" in controller.observations:
+            from bench.sensors.taxels import taxel_array_for
+
+            self.taxels = taxel_array_for(self.robot, np.random.default_rng(seeds["taxels"]))
+        self.taxels = None
+        if "taxels" in controller.observations:
+            from bench.sensors.taxels import taxel_array_for
+
+            self.taxels = taxel_array_for(self.robot, np.random.default_rng(seeds["taxels"]))
+        self.sheet = None
+        if self.skin is not None or self.taxels is not None:
+            from bench.sensors.eit_skin import sheet_of
+
+            self.sheet = sheet_of(self.robot)
+        self._wants_dynamics = "dynamics" in controller.observations
         self.torque_sensor = None
         if "joint_torque" in controller.observations:
             rng = np.random.default_rng(seeds["torque_sensor"])
@@ -202,7 +218,7 @@ class _EpisodeLoop:
     def _allocate_trace(self, n_pushes: int) -> None:
         """One matrix, a row per sample; the trace's columns are views of it, written by column groups."""
         dof = self.robot.dof
-        names = trace_columns(dof, n_pushes, self.controller.extra_channels, skin=self.skin is not None)
+        names = trace_columns(dof, n_pushes, self.controller.extra_channels, skin=self.sheet is not None)
         self._rows = np.full((self.n_samples, len(names)), np.nan)
         self.trace = Trace({name: self._rows[:, i] for i, name in enumerate(names)})
         first_of = {name: i for i, name in enumerate(names)}
@@ -220,7 +236,7 @@ class _EpisodeLoop:
         }
         self._push_slices = [slice(first_of[f"f{i}x"], first_of[f"f{i}x"] + 6 + dof) for i in range(n_pushes)]
         self._extra_index = {name: first_of[name] for name in self.controller.extra_channels}
-        if self.skin is not None:
+        if self.sheet is not None:
             self._skin_index = [[first_of[f"{c}{i}"] for c in ("u", "v", "pressure")] for i in range(n_pushes)]
         for columns in self._push_slices:  # forces and torques are 0 where a push does not act; points nan
             self._rows[:, columns.start : columns.start + 3] = 0.0
@@ -244,11 +260,24 @@ class _EpisodeLoop:
         if self.torque_sensor is not None:
             raw = self.world.gravity_torque(state.q_rad) - state.applied_torque_nm
             tau_meas = self.torque_sensor.read(t, raw)
-        skin_frame, skin_new = None, False
-        if self.skin is not None:
-            skin_frame, skin_new = self.skin.read(t, self._patches(k))
+        skin_frame, skin_new, taxel_frame, taxel_new = None, False, None, False
+        if self.sheet is not None:
+            patches = self._patches(k)
+            if self.skin is not None:
+                skin_frame, skin_new = self.skin.read(t, patches)
+            if self.taxels is not None:
+                taxel_frame, taxel_new = self.taxels.read(t, patches)
+        dynamics = self.world.dynamics(state.q_rad, state.qdot_rad_s) if self._wants_dynamics else None
         observation = Observation(
-            t, state.q_rad, state.qdot_rad_s, joint_torque_nm=tau_meas, skin_frame_v=skin_frame, skin_frame_new=skin_new
+            t,
+            state.q_rad,
+            state.qdot_rad_s,
+            joint_torque_nm=tau_meas,
+            skin_frame_v=skin_frame,
+            skin_frame_new=skin_new,
+            taxel_frame_v=taxel_frame,
+            taxel_frame_new=taxel_new,
+            dynamics=dynamics,
         )
         try:
             command = self.controller.step(t, observation)
@@ -264,7 +293,8 @@ class _EpisodeLoop:
         self.world.advance(pushes, k * self.substeps, self.substeps)
 
     def _patches(self, k: int) -> list:
-        """The contact patches on the skin of the pushes acting at sample k; their truth is recorded."""
+        """The contact patches on the skin-covered section of the pushes acting at sample k (seen by the EIT
+        skin and the taxel array alike); their truth is recorded."""
         from bench.sensors.contact import Patch
 
         step = k * self.substeps
@@ -275,9 +305,7 @@ class _EpisodeLoop:
             if force_n == 0.0:
                 continue
             push = self.scenario.spec.pushes[i]
-            patch = Patch.of_push(
-                self.skin.model.sheet, push.location, push.direction_deg, force_n, push.contact_radius
-            )
+            patch = Patch.of_push(self.sheet, push.location, push.direction_deg, force_n, push.contact_radius)
             patches.append(patch)
             row[self._skin_index[i]] = (patch.u_m, patch.v_m, patch.pressure_pa)
         return patches

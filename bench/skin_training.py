@@ -35,6 +35,7 @@ from bench.sensors.torque import TORQUE_PROFILES
 from bench.skin_model import NeuralSkinModel, frame_rms, torque_channels
 
 TorqueSource = Literal["jaco", "ideal", "true"]
+SESSION_FORMAT = 3  # bump when the session, the skin physics or the learners change: cached models retrain
 GAP_S = 0.25
 CHUNK_TOUCHES = 50  # touches per simulated chunk (a fresh world each; bounded trace width)
 # "no touch" threshold: a frame's dV RMS over the 208 values must exceed this many noise floors. For a
@@ -52,7 +53,10 @@ class TrainingConfig:
     lms_epochs: int = 6
 
     def key(self, profile: SkinProfile) -> str:
-        text = json.dumps({**dataclasses.asdict(self), "skin": profile.fingerprint(), "v": __version__}, sort_keys=True)
+        text = json.dumps(
+            {**dataclasses.asdict(self), "skin": profile.fingerprint(), "v": __version__, "session": SESSION_FORMAT},
+            sort_keys=True,
+        )
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 

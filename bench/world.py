@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from bench.controllers.base import Dynamics
 from bench.physics import JointStates, Physics
 from bench.pushes import direction_in_link_frame
 from bench.robot import RobotDescriptor
@@ -98,6 +99,24 @@ class World:
             ]
             out.append((np.array(force), np.array(point), np.array(tau)))
         return out
+
+    def link_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """(origin, rotation) of the pushed link's URDF frame in the world."""
+        ((position, quaternion),) = self.physics.link_poses([self.link])
+        return np.array(position), np.array(_rotation_rows(quaternion))
+
+    def dynamics(self, q_rad: np.ndarray, qdot_rad_s: np.ndarray) -> Dynamics:
+        """The model terms a torque controller needs, from PyBullet through the wrapper."""
+        origin, rotation = self.link_pose()
+        jv, jw = self.physics.jacobian(self.link, [0.0, 0.0, 0.0], q_rad)  # at the link frame's origin
+        return Dynamics(
+            mass_matrix=self.physics.mass_matrix(q_rad),
+            bias_nm=self.physics.bias_torque(q_rad, qdot_rad_s),
+            link_origin_m=origin,
+            link_rotation=rotation,
+            link_jacobian_v=jv,
+            link_jacobian_w=jw,
+        )
 
     # -- the arm ---------------------------------------------------------------------------------
     def joint_states(self) -> JointStates:

@@ -20,7 +20,7 @@ def test_plain_step_baseline(benchmark):
         benchmark(bench.period)
 
 
-@pytest.mark.parametrize("controller", ["position", "admittance", "skin"])
+@pytest.mark.parametrize("controller", ["position", "admittance", "skin", "hybrid"])
 def test_control_period(benchmark, controller):
     """One control period (10 ms simulated: physics, pushes, sensing, controller, recording)."""
     with ControlPeriodBench(controller) as bench:

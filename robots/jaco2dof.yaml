@@ -11,4 +11,4 @@ skin_section_m: [0.09, 0.41]               # skin-covered part of the link, 320 
 initial_q: [0.0, 0.0]                      # rad
 position_loop:                             # the firmware's position loop over motor speed (see README)
   gain: 1.0                                # ASSUMPTION: deadbeat, the reference is reached in 10 ms
-sensors: [joint_torque, eit_skin]
+sensors: [joint_torque, eit_skin, taxels]

@@ -72,8 +72,8 @@ def test_run_of_the_shipped_suite_writes_the_results_contract(suite_run):
     assert summary["schema"] == SCHEMA_VERSION and summary["pybullet_version"] == "3.2.7"
     assert summary["created"].endswith("Z")
     files = sorted(SCENARIOS.rglob("*.yaml"))
-    names = controllers.names()
-    assert len(summary["runs"]) == len(files) * len(names)  # every scenario with every controller
+    names = controllers.default_names()
+    assert len(summary["runs"]) == len(files) * len(names)  # every scenario with every default controller
     for run in summary["runs"]:
         assert set(run) >= RUN_KEYS
         assert run["status"] == "ok", run["error"]
@@ -86,7 +86,9 @@ def test_run_of_the_shipped_suite_writes_the_results_contract(suite_run):
         for k in range(n_pushes):
             assert {f"f{k}x", f"f{k}y", f"f{k}z", f"p{k}x", f"p{k}y", f"p{k}z"} <= set(header)
         cls = controllers.get(run["controller"])
-        assert header == trace_columns(2, n_pushes, cls.extra_channels, skin="eit_skin" in cls.observations)
+        assert header == trace_columns(
+            2, n_pushes, cls.extra_channels, skin=bool({"eit_skin", "taxels"} & cls.observations)
+        )
     by = {(r["scenario"], r["controller"]): r for r in summary["runs"]}
     assert by["fig4", "position"]["pushes"][0]["responded"] is False  # the stiff arm rejects the push
     assert by["fig4", "admittance"]["pushes"][0]["responded"] is True
@@ -98,7 +100,7 @@ def test_stdout_is_the_comparison_table_only(suite_run):
     assert "argv[0]" not in proc.stdout and "pybullet build time" not in proc.stdout
     lines = proc.stdout.splitlines()
     assert lines[0].split()[:3] == ["scenario", "push", "where"]
-    assert all(name in lines[0] for name in controllers.names())
+    assert all(name in lines[0] for name in controllers.default_names())
     assert any(line.startswith("fig5 ") for line in lines)
     assert any(line.startswith("idle ") for line in lines)
 
@@ -227,7 +229,7 @@ def test_determinism_across_processes_and_hash_seeds(tmp_path):
         assert proc.returncode == 0, proc.stderr[-2000:]
         outs.append(out)
     a, b = (sorted((o / "traces").iterdir()) for o in outs)
-    assert [p.name for p in a] == [p.name for p in b] and len(a) == len(controllers.names())
+    assert [p.name for p in a] == [p.name for p in b] and len(a) == len(controllers.default_names())
     assert all(x.read_bytes() == y.read_bytes() for x, y in zip(a, b, strict=True))
     assert _comparable(json.loads((outs[0] / "summary.json").read_text())) == _comparable(
         json.loads((outs[1] / "summary.json").read_text())

@@ -16,24 +16,40 @@ from bench.physics import PHYSICS_RATE_HZ
 from bench.robot import load_robot
 from bench.sensors.contact import Patch
 from bench.sensors.eit_skin import sheet_of, skin_model_for
+from bench.sensors.taxels import taxel_array_for
 from bench.sensors.torque import TORQUE_PROFILES
 
 ROBOT = load_robot("jaco2dof")
 
 
+def _dynamics_at_rest():
+    """Model terms of the arm at q = 0, computed once by the world, outside any controller."""
+    from bench.world import World
+
+    with World(ROBOT, torque_control=True) as world:
+        return world.dynamics(np.zeros(2), np.zeros(2))
+
+
+DYNAMICS_AT_REST = _dynamics_at_rest()
+
+
 def observations(seed: int, n: int = 300) -> list[Observation]:
-    """A physics-free stream: a push-like torque ramp with noise, the arm drifting a little, and skin
-    frames (40 Hz) of a fingertip pressing harder at 0.3 m, computed by the skin model alone."""
+    """A physics-free stream: a push-like torque ramp with noise, the arm drifting a little, skin frames
+    (40 Hz) and taxel frames of a fingertip pressing harder at 0.3 m (the sensor models alone), and the
+    arm's model terms at rest."""
     rng = np.random.default_rng(seed)
     skin, sheet = skin_model_for(ROBOT), sheet_of(ROBOT)
+    taxels = taxel_array_for(ROBOT, np.random.default_rng(seed))
+    dynamics = DYNAMICS_AT_REST
     out = []
     for k in range(n):
         tau = np.array([min(k, 150) * 0.08, -min(k, 100) * 0.05]) + rng.normal(0, 0.2, 2)
         new_frame = k % 5 in (0, 2)  # two frames every five 10 ms periods: 40 Hz
         frame = None
+        patches = [Patch.of_push(sheet, 0.3, 270.0, 0.1 * k, 0.01)] if k > 0 else []
         if new_frame:
-            patch = Patch.of_push(sheet, 0.3, 270.0, 0.1 * k, 0.01) if k > 0 else None
-            frame = skin.v0_v + (skin.delta_v([patch]) if patch else 0.0) + rng.normal(0, 0.002, 208)
+            frame = skin.v0_v + (skin.delta_v(patches) if patches else 0.0) + rng.normal(0, 0.002, 208)
+        taxel_frame, taxel_new = taxels.read(k / 100.0, patches)
         out.append(
             Observation(
                 k / 100.0,
@@ -42,6 +58,9 @@ def observations(seed: int, n: int = 300) -> list[Observation]:
                 joint_torque_nm=tau,
                 skin_frame_v=frame,
                 skin_frame_new=new_frame,
+                taxel_frame_v=taxel_frame,
+                taxel_frame_new=taxel_new,
+                dynamics=dynamics,
             )
         )
     return out
@@ -154,7 +173,7 @@ def test_a_robot_without_the_skin_skips_the_skin_controller(tmp_path):
     descriptor = (ROBOTS_DIR / "jaco2dof.yaml").read_text()
     descriptor = descriptor.replace("name: jaco2dof", "name: bare").replace("urdf: jaco2dof.urdf", "urdf: bare.urdf")
     (tmp_path / "bare.yaml").write_text(
-        descriptor.replace("sensors: [joint_torque, eit_skin]", "sensors: [joint_torque]")
+        descriptor.replace("sensors: [joint_torque, eit_skin, taxels]", "sensors: [joint_torque]")
     )
     (tmp_path / "s.yaml").write_text("robot: bare.yaml\nduration: 0.5\npushes: []\n")
     scenario = load_scenario(tmp_path / "s.yaml")

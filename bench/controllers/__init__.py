@@ -12,6 +12,7 @@ from pydantic import BaseModel
 
 from bench.controllers.admittance import AdmittanceController
 from bench.controllers.base import Command, Controller, ControllerParams, Observation
+from bench.controllers.hybrid import HybridController
 from bench.controllers.position import PositionController
 from bench.controllers.skin import SkinController
 from bench.robot import RobotDescriptor
@@ -32,7 +33,7 @@ def register(cls: type[Controller]) -> type[Controller]:
     return cls
 
 
-for _builtin in (PositionController, AdmittanceController, SkinController):
+for _builtin in (PositionController, AdmittanceController, SkinController, HybridController):
     register(_builtin)
 
 _entry_points_loaded = False
@@ -56,6 +57,11 @@ def names() -> list[str]:
     return list(_REGISTRY)
 
 
+def default_names() -> list[str]:
+    """The controllers `touchbench run` runs when none are named."""
+    return [name for name in names() if _REGISTRY[name].in_default_runs]
+
+
 def get(name: str) -> type[Controller]:
     _load_entry_points()
     try:
@@ -76,4 +82,14 @@ def make(
     return cls(robot, params, sensor_profiles=sensor_profiles)
 
 
-__all__ = ["Command", "Controller", "ControllerParams", "Observation", "get", "make", "names", "register"]
+__all__ = [
+    "Command",
+    "Controller",
+    "ControllerParams",
+    "Observation",
+    "default_names",
+    "get",
+    "make",
+    "names",
+    "register",
+]

@@ -20,11 +20,30 @@ from bench.strict import StrictModel
 
 CommandKind = Literal["joint_position", "joint_torque"]
 # Observation names a controller may ask for; the runner computes only what is asked.
-OBSERVATIONS = frozenset({"joint_state", "joint_torque", "eit_skin"})
+OBSERVATIONS = frozenset({"joint_state", "joint_torque", "eit_skin", "taxels", "dynamics"})
+SENSORS = frozenset({"joint_torque", "eit_skin", "taxels"})  # observations that need a sensor on the robot
 
 
 class ControllerParams(StrictModel):
     """Base of every controller's parameters: strict, unknown keys rejected."""
+
+
+@dataclass(frozen=True)
+class Dynamics:
+    """Model terms at the current state: M q'' + bias = tau + J^T F, and the pushed link's frame."""
+
+    mass_matrix: np.ndarray  # (dof, dof)
+    bias_nm: np.ndarray  # C(q, q') q' + g(q), (dof,)
+    link_origin_m: np.ndarray  # (3,) world position of the pushed link's frame
+    link_rotation: np.ndarray  # (3, 3) its axes in world coordinates
+    link_jacobian_v: np.ndarray  # (3, dof) linear Jacobian of the link frame's origin
+    link_jacobian_w: np.ndarray  # (3, dof) angular Jacobian of the link
+
+    def point_jacobian(self, point_m: np.ndarray) -> np.ndarray:
+        """Jc (3, dof) of a world point fixed on the link: v_p = v_o + w x (p - o)."""
+        r = np.asarray(point_m) - self.link_origin_m
+        skew = np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
+        return self.link_jacobian_v - skew @ self.link_jacobian_w
 
 
 @dataclass(frozen=True)
@@ -37,6 +56,9 @@ class Observation:
     joint_torque_nm: np.ndarray | None = None  # torque sensor reading (corrupted), if observed
     skin_frame_v: np.ndarray | None = None  # the EIT skin's latest frame (208 volts), if observed
     skin_frame_new: bool = False  # whether that frame arrived at this step (frames come at 40 Hz)
+    taxel_frame_v: np.ndarray | None = None  # the taxel array's latest frame (volts per cell), if observed
+    taxel_frame_new: bool = False
+    dynamics: Dynamics | None = None  # model terms at this state, if observed
 
 
 @dataclass(frozen=True)
@@ -60,6 +82,8 @@ class Controller(ABC):
     scenario_kinds: ClassVar[frozenset[str]] = frozenset({"push"})
     extra_channels: ClassVar[tuple[str, ...]] = ()
     rate_hz: float = 100.0
+    # Whether `touchbench run` includes it when no --controllers are given.
+    in_default_runs: ClassVar[bool] = True
 
     def __init__(
         self,
@@ -78,7 +102,7 @@ class Controller(ABC):
         """None if this controller can run on the robot and scenario kind, else why not."""
         if scenario_kind not in cls.scenario_kinds:
             return f"{cls.name} does not support {scenario_kind!r} scenarios"
-        needed = {"joint_torque", "eit_skin"} & cls.observations
+        needed = SENSORS & cls.observations
         missing = sorted(needed - set(robot.sensors))
         if missing:
             return f"robot {robot.name} has no {', '.join(missing)} sensor"

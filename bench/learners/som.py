@@ -21,7 +21,7 @@ class KohonenSOM:
         learning_rate: float = 0.5,
         final_learning_rate: float = 0.01,
         radius: float | None = None,
-        final_radius: float = 0.5,
+        final_radius: float = 1.0,
         n_epochs: int = 3,
         max_samples: int = 20_000,
         random_state: int | None = 0,

@@ -5,7 +5,8 @@ wrapped round the link with u along the link (0 at the start of the skin-covered
 it, its seam along the underside: v is the contact point's angle measured from the underside, clockwise
 as seen from the shoulder looking toward the tip, scaled to the sheet's width. A push in direction
 theta (clockwise from up) touches the side opposite to it, so its contact point sits at v = theta / 360
-of the width. The patch is a disc of the push's contact_radius; pressure = force / (pi r^2).
+of the width. The patch is a disc of the push's contact_radius; pressure = force / (the disc's area on
+the link), which is pi r^2 except at the link's ends.
 """
 
 from __future__ import annotations
@@ -23,10 +24,28 @@ class SheetGeometry:
     start_m: float  # link coordinate where the sheet starts (u = 0)
     length_m: float  # along the link
     width_m: float  # around the link (the circumference it wraps)
+    link_length_m: float | None = None  # where the link ends (default: where the sheet ends)
+
+    @property
+    def link_end_m(self) -> float:
+        return self.start_m + self.length_m if self.link_length_m is None else self.link_length_m
 
     def to_sheet(self, location_m: float, direction_deg: float) -> tuple[float, float]:
         """(u, v) of a push's contact point; u may fall outside [0, length] (off the sheet)."""
         return location_m - self.start_m, (direction_deg % 360.0) / 360.0 * self.width_m
+
+
+def on_link_area(location_m: float, radius_m: float, link_end_m: float) -> float:
+    """Area of a contact disc that lies on the link (0 <= s <= link end): a fingertip at the very tip
+    presses only the part that is on the link, so the whole force goes through that part."""
+
+    def beyond(d: float) -> float:  # area of the disc's segment beyond a chord at distance d from its centre
+        if d >= radius_m:
+            return 0.0
+        d = max(d, -radius_m)
+        return radius_m**2 * math.acos(d / radius_m) - d * math.sqrt(radius_m**2 - d * d)
+
+    return math.pi * radius_m**2 - beyond(link_end_m - location_m) - beyond(location_m)
 
 
 @dataclass(frozen=True)
@@ -43,7 +62,7 @@ class Patch:
         cls, sheet: SheetGeometry, location_m: float, direction_deg: float, force_n: float, radius_m: float
     ) -> Patch:
         u, v = sheet.to_sheet(location_m, direction_deg)
-        return cls(u, v, radius_m, force_n / (math.pi * radius_m**2))
+        return cls(u, v, radius_m, force_n / on_link_area(location_m, radius_m, sheet.link_end_m))
 
     def images(self, sheet: SheetGeometry) -> list[tuple[float, float]]:
         """Centres to test coverage with: the patch itself, and its copies across the seam if it

@@ -127,17 +127,20 @@ DEFAULT_SKIN_PROFILE = SkinProfile()
 
 
 def sheet_of(robot) -> SheetGeometry:
-    """The sheet on a robot's skin-covered section (its descriptor's skin_section_m)."""
+    """The sheet on a robot's skin-covered section (its descriptor's skin_section_m): the EIT sheet's
+    size where the robot has the EIT skin (a taxel array there shares it), else the link's circumference."""
     from bench.sensors.eit_forward import SHEET_LENGTH_M, SHEET_WIDTH_M
 
-    if robot.skin_section_m is None or "eit_skin" not in robot.sensors:
-        raise ValueError(f"robot {robot.name} has no EIT skin")
+    if robot.skin_section_m is None:
+        raise ValueError(f"robot {robot.name} has no skin-covered section")
     start, end = robot.skin_section_m
+    if "eit_skin" not in robot.sensors:
+        return SheetGeometry(start, end - start, 2.0 * math.pi * robot.link_radius_m, robot.link_length_m)
     if abs((end - start) - SHEET_LENGTH_M) > 1e-9:
         raise ValueError(
             f"robot {robot.name}: skin section {end - start:g} m differs from the sheet's {SHEET_LENGTH_M} m"
         )
-    return SheetGeometry(start, SHEET_LENGTH_M, SHEET_WIDTH_M)
+    return SheetGeometry(start, SHEET_LENGTH_M, SHEET_WIDTH_M, robot.link_length_m)
 
 
 _MODELS: dict[tuple[str, SheetGeometry], SkinModel] = {}

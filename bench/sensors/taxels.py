@@ -259,3 +259,17 @@ def read_contact(grid: TaxelGrid, frame_v: np.ndarray, profile: TaxelProfile) ->
         max_pressure_pa=float(p.max()),
         voltage_sum_v=float(volts.sum()),
     )
+
+
+_GRIDS: dict[tuple, TaxelGrid] = {}
+
+
+def taxel_array_for(robot, rng: np.random.Generator, profile: TaxelProfile = DEFAULT_TAXEL_PROFILE) -> TaxelArray:
+    """A taxel array over a robot's skin-covered section (the grid is built once per process)."""
+    from bench.sensors.eit_skin import sheet_of
+
+    sheet = sheet_of(robot)
+    key = (sheet, profile.pitch_m)
+    if key not in _GRIDS:
+        _GRIDS[key] = TaxelGrid.of_sheet(sheet, profile.pitch_m)
+    return TaxelArray(_GRIDS[key], profile, rng)

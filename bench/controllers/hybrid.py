@@ -1,0 +1,171 @@
+"""`hybrid`: Wang and Li's hybrid impedance control with tactile-sensing feedback (after Anderson and
+Spong), run on pushes on the link.
+
+Task frame at the sensed contact point: n is the sensed push direction (the force the person applies,
+F_e > 0 along n), b = link axis x n, and J_t = [n b]^T Jc (2 x 2 for this arm), inverted with damping
+near singularities. S selects b as position-controlled and n as force-controlled with desired force 0:
+along n the arm obeys M_d x_n'' + B_d x_n' = F_e,n (eq. 7: it yields), along b M_d e_b'' + B_d e_b' +
+K_d e_b = F_e,b (eq. 6: it holds). The task acceleration that eqs. 5 and 8 ask for is mapped to joint
+accelerations and the computed-torque inner loop (eq. 9) gives tau = M q'' + C q' + g - Jc^T F_e.
+Without contact it holds its pose stiffly (joint-space computed torque); after a release the pose it
+holds is where the arm came to rest (no spring back, like `admittance` with K = 0).
+
+Tactile-sensing strategies (Wang and Li Table I), from the taxel array's frames: I contact detection
+from the cell states switches the impedance behaviour on and off; II the contact point and normal from
+the pressed cells' pressure-weighted centroid; III the contact force from pressures x cell area; IV a
+large-pressure guard that yields faster (M_d and B_d scaled down) while any cell exceeds a limit. For
+pushes on the link I-III are its only source of contact point, normal and force, so they are always on.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydantic import Field
+
+from bench.controllers.base import Command, Controller, ControllerParams, Observation
+from bench.pushes import direction_in_link_frame
+from bench.robot import RobotDescriptor
+
+SETTLED_SPEED_RAD_S = 0.01  # after a release, the arm counts as at rest below this joint speed
+LIMIT_ZONE_RAD = 0.05  # within this of a joint limit, motion toward the limit is stopped
+
+
+class HybridParams(ControllerParams):
+    # ASSUMPTION (the paper's values are lost in our copy): M_d and B_d match `admittance`'s M = 0.5 kg m^2
+    # and D = 60 N m s/rad seen at the tip (M / l^2, D / l^2 with l = 0.41 m), so both yield alike there.
+    inertia_kg: float = Field(3.0, gt=0, description="M_d of eqs. 2, 6-7, kg")
+    damping_ns_m: float = Field(350.0, gt=0, description="B_d, N s/m")
+    stiffness_n_m: float = Field(1500.0, ge=0, description="K_d of the position subspace b, N/m (ASSUMPTION)")
+    hold_frequency_hz: float = Field(5.0, gt=0, le=20, description="joint-space hold without contact (ASSUMPTION)")
+    hold_damping_ratio: float = Field(1.0, gt=0, le=2, description="of the joint-space hold")
+    singularity_damping_m: float = Field(0.02, gt=0, description="damped inverse of J_t, m (ASSUMPTION)")
+    pressure_limit_pa: float = Field(150e3, gt=0, description="strategy IV: a cell above this -> yield faster")
+    guard_scale: float = Field(0.5, gt=0, le=1, description="strategy IV: M_d and B_d scaled by this")
+
+
+class HybridController(Controller):
+    name = "hybrid"
+    command_kind = "joint_torque"
+    observations = frozenset({"joint_state", "taxels", "dynamics"})
+    Params = HybridParams
+    rate_hz = 200.0  # twice the taxel frame rate; 1 kHz would cost 5x the Python per simulated second
+    # Not yet in default runs: long pushes that drive a joint into its limit can destabilise it (README).
+    in_default_runs = False
+    extra_channels = ("ts_contact", "ts_pressed_cells", "ts_voltage_sum_v", "ts_force_n", "ts_guard")
+
+    def __init__(self, robot: RobotDescriptor, params: HybridParams | None = None, **kwargs):
+        from bench.sensors.eit_skin import sheet_of
+        from bench.sensors.taxels import DEFAULT_TAXEL_PROFILE, TaxelGrid
+
+        super().__init__(robot, params, **kwargs)
+        self.profile = DEFAULT_TAXEL_PROFILE
+        self.sheet = sheet_of(robot)
+        self.grid = TaxelGrid.of_sheet(self.sheet, self.profile.pitch_m)
+        p = self.params
+        omega = 2.0 * np.pi * p.hold_frequency_hz
+        self.kp, self.kd = omega**2, 2.0 * p.hold_damping_ratio * omega
+        self._speed_limits = np.array([lim.velocity_rad_s for lim in robot.limits])
+        self._lower = np.array([lim.lower_rad for lim in robot.limits])
+        self._upper = np.array([lim.upper_rad for lim in robot.limits])
+
+    @classmethod
+    def unsupported_reason(cls, robot: RobotDescriptor, scenario_kind: str) -> str | None:
+        if robot.dof != 2:
+            return f"hybrid's task frame [n b] is 2-D; robot {robot.name} has {robot.dof} joints"
+        if robot.skin_section_m is None:
+            return f"robot {robot.name} has no skin-covered section for the taxel array"
+        return super().unsupported_reason(robot, scenario_kind)
+
+    def reset(self, *, seed: int) -> None:
+        self._hold: np.ndarray | None = None
+        self._settling = False
+        self._contact = None  # the latest taxel reading (frames come at 100 Hz, held between)
+        self._b_anchor: np.ndarray | None = None  # contact point where the contact began, for e_b
+        self._jt_previous: np.ndarray | None = None
+        self._extras = dict.fromkeys(self.extra_channels, 0.0)
+
+    def step(self, t_s: float, observation: Observation) -> Command:
+        from bench.sensors.taxels import read_contact
+
+        q, qd, dyn = observation.q_rad, observation.qdot_rad_s, observation.dynamics
+        if self._hold is None:
+            self._hold = q.copy()
+        if observation.taxel_frame_new:
+            self._contact = read_contact(self.grid, observation.taxel_frame_v, self.profile)
+        contact = self._contact
+        if contact is not None and contact.detected:  # strategy I
+            qdd, tau_est = self._yield(q, qd, dyn, contact)
+            qdd = self._within_limits(q, qd, qdd)
+            tau = dyn.mass_matrix @ qdd + dyn.bias_nm - tau_est  # eq. 9: computed torque, F_e compensated
+            self._settling = True
+            self._hold = q.copy()
+        else:
+            self._b_anchor = None
+            if self._settling:  # released: brake to rest, then hold where the arm came to rest
+                qdd = -self.kd * qd
+                self._hold = q.copy()
+                self._settling = bool(np.max(np.abs(qd)) > SETTLED_SPEED_RAD_S)
+            else:
+                qdd = self.kp * (self._hold - q) - self.kd * qd
+            tau = dyn.mass_matrix @ qdd + dyn.bias_nm
+            tau_est = np.zeros(self.robot.dof)
+        self._extras = {
+            "ts_contact": float(bool(contact and contact.detected)),
+            "ts_pressed_cells": float(contact.n_pressed if contact else 0),
+            "ts_voltage_sum_v": float(contact.voltage_sum_v if contact else 0.0),
+            "ts_force_n": float(contact.force_n if contact else 0.0),
+            "ts_guard": float(bool(contact and contact.max_pressure_pa > self.params.pressure_limit_pa)),
+        }
+        return Command(
+            self.command_kind, tau, tau_est_nm=tau_est, reference_rad=self._hold.copy(), extras=dict(self._extras)
+        )
+
+    def contact_frame(self, contact, dyn) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Strategy II: (contact point, n, b, Jc) in world coordinates from the pressed cells' centroid."""
+        location = self.sheet.start_m + contact.centroid_u_m
+        direction_deg = contact.centroid_v_m / self.sheet.width_m * 360.0  # the side touched -> the push
+        n_local = direction_in_link_frame(direction_deg)
+        point_local = np.array([location, 0.0, 0.0]) - self.robot.link_radius_m * n_local
+        rotation = dyn.link_rotation
+        point = dyn.link_origin_m + rotation @ point_local
+        n = rotation @ n_local
+        b = np.cross(rotation[:, 0], n)
+        return point, n, b, dyn.point_jacobian(point)
+
+    def _within_limits(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
+        """Safety, as the admittance law's clamping: a joint at its velocity limit is braked back to it,
+        and a joint reaching a position limit is stopped there rather than driven into it (the joint-limit
+        constraint would otherwise absorb what the task-space law asks of it, and the law wind up)."""
+        over = np.abs(qd) > self._speed_limits
+        deadbeat = (np.sign(qd) * self._speed_limits - qd) * self.rate_hz  # back to the limit in one period
+        qdd = np.where(over, np.minimum(qdd * np.sign(qd), deadbeat * np.sign(qd)) * np.sign(qd), qdd)
+        at_lower = (q <= self._lower + LIMIT_ZONE_RAD) & (qd + qdd / self.rate_hz < 0)
+        at_upper = (q >= self._upper - LIMIT_ZONE_RAD) & (qd + qdd / self.rate_hz > 0)
+        return np.where(at_lower | at_upper, -qd * self.rate_hz, qdd)
+
+    def _yield(self, q, qd, dyn, contact) -> tuple[np.ndarray, np.ndarray]:
+        p = self.params
+        point, n, b, jc = self.contact_frame(contact, dyn)
+        if self._b_anchor is None:
+            self._b_anchor = point
+            self._jt_previous = None
+        m_d, b_d = p.inertia_kg, p.damping_ns_m
+        m_n, b_n = m_d, b_d
+        if contact.max_pressure_pa > p.pressure_limit_pa:  # strategy IV: yield faster (along n only)
+            m_n, b_n = m_d * p.guard_scale, b_d * p.guard_scale
+        force = contact.force_n * n  # strategy III: the force the person applies, along n
+        jt = np.vstack([n, b]) @ jc  # task Jacobian [n b]^T Jc
+        v = jt @ qd
+        e_b = float(np.dot(point - self._b_anchor, b))
+        a = np.array(
+            [
+                (contact.force_n - b_n * v[0]) / m_n,  # eq. 7: force-controlled subspace n, F_d = 0
+                (-b_d * v[1] - p.stiffness_n_m * e_b) / m_d,  # eq. 6: position-controlled subspace b, F_e,b = 0
+            ]
+        )
+        # J_t' q' by a backward difference of J_t over the control period (zero at the contact's start)
+        jt_dot = (jt - self._jt_previous) * self.rate_hz if self._jt_previous is not None else np.zeros_like(jt)
+        self._jt_previous = jt
+        lam2 = p.singularity_damping_m**2
+        qdd = jt.T @ np.linalg.solve(jt @ jt.T + lam2 * np.eye(2), a - jt_dot @ qd)  # damped inverse
+        return qdd, jc.T @ force  # joint accelerations of eqs. 5-8, and Jc^T F_e
