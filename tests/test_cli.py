@@ -234,3 +234,13 @@ def test_determinism_across_processes_and_hash_seeds(tmp_path):
     assert _comparable(json.loads((outs[0] / "summary.json").read_text())) == _comparable(
         json.loads((outs[1] / "summary.json").read_text())
     )
+
+
+def test_trace_csv_round_trip(suite_run):
+    from bench.trace import Trace
+
+    _, out = suite_run
+    path = next((out / "traces").glob("fig5__admittance__*.csv"))
+    trace = Trace.from_csv(path)
+    assert len(trace) == 2500 and "tau1_est" in trace
+    assert trace.to_csv_text() == path.read_text()
