@@ -12,6 +12,7 @@ import pytest
 
 from bench import controllers
 from bench.cli import main
+from bench.metrics import PUSH_METRIC_KEYS
 from bench.results import SCHEMA_VERSION
 from bench.runner import trace_columns
 from tests.conftest import ROOT, SCENARIOS
@@ -38,20 +39,9 @@ PUSH_KEYS = {
     "peak",
     "location",
     "direction_deg",
-    "onset_time_s",
-    "response_time_s",
-    "delay_s",
-    "confounded",
-    "deadband_force_n",
-    "deadband_torque_nm",
-    "responded",
-    "direction_cosine",
-    "direction_correct",
-    "estimate_direction_accuracy",
-    "estimate_confusion",
-    "torque_error_rms_nm",
-    "peak_displacement_m",
+    *PUSH_METRIC_KEYS,
 }
+assert {"onset_time_s", "delay_s", "deadband_force_n", "direction_cosine", "estimate_direction_accuracy"} <= PUSH_KEYS
 
 
 def touchbench(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess:
