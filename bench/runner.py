@@ -181,11 +181,6 @@ class _EpisodeLoop:
             from bench.sensors.taxels import taxel_array_for
 
             self.taxels = taxel_array_for(self.robot, np.random.default_rng(seeds["taxels"]))
-        self.taxels = None
-        if "taxels" in controller.observations:
-            from bench.sensors.taxels import taxel_array_for
-
-            self.taxels = taxel_array_for(self.robot, np.random.default_rng(seeds["taxels"]))
         self.sheet = None
         if self.skin is not None or self.taxels is not None:
             from bench.sensors.eit_skin import sheet_of
