@@ -49,8 +49,6 @@ class HybridController(Controller):
     observations = frozenset({"joint_state", "taxels", "dynamics"})
     Params = HybridParams
     rate_hz = 200.0  # twice the taxel frame rate; 1 kHz would cost 5x the Python per simulated second
-    # Not yet in default runs: long pushes that drive a joint into its limit can destabilise it (README).
-    in_default_runs = False
     extra_channels = ("ts_contact", "ts_pressed_cells", "ts_voltage_sum_v", "ts_force_n", "ts_guard")
 
     def __init__(self, robot: RobotDescriptor, params: HybridParams | None = None, **kwargs):
@@ -80,7 +78,8 @@ class HybridController(Controller):
         self._hold: np.ndarray | None = None
         self._settling = False
         self._contact = None  # the latest taxel reading (frames come at 100 Hz, held between)
-        self._b_anchor: np.ndarray | None = None  # contact point where the contact began, for e_b
+        self._in_contact = False
+        self._e_b = 0.0  # displacement along b since the contact began, integrated along the turning b
         self._jt_previous: np.ndarray | None = None
         self._extras = dict.fromkeys(self.extra_channels, 0.0)
 
@@ -100,7 +99,7 @@ class HybridController(Controller):
             self._settling = True
             self._hold = q.copy()
         else:
-            self._b_anchor = None
+            self._in_contact = False
             if self._settling:  # released: brake to rest, then hold where the arm came to rest
                 qdd = -self.kd * qd
                 self._hold = q.copy()
@@ -145,9 +144,9 @@ class HybridController(Controller):
 
     def _yield(self, q, qd, dyn, contact) -> tuple[np.ndarray, np.ndarray]:
         p = self.params
-        point, n, b, jc = self.contact_frame(contact, dyn)
-        if self._b_anchor is None:
-            self._b_anchor = point
+        _, n, b, jc = self.contact_frame(contact, dyn)
+        if not self._in_contact:
+            self._in_contact, self._e_b = True, 0.0
             self._jt_previous = None
         m_d, b_d = p.inertia_kg, p.damping_ns_m
         m_n, b_n = m_d, b_d
@@ -156,7 +155,10 @@ class HybridController(Controller):
         force = contact.force_n * n  # strategy III: the force the person applies, along n
         jt = np.vstack([n, b]) @ jc  # task Jacobian [n b]^T Jc
         v = jt @ qd
-        e_b = float(np.dot(point - self._b_anchor, b))
+        # e_b integrates the velocity along the current b: the task frame turns with the link, and a fixed
+        # anchor would read the yield along n (a long chord) as an error along b once the link has turned.
+        self._e_b += float(v[1]) / self.rate_hz
+        e_b = self._e_b
         a = np.array(
             [
                 (contact.force_n - b_n * v[0]) / m_n,  # eq. 7: force-controlled subspace n, F_d = 0
