@@ -128,13 +128,22 @@ class HybridController(Controller):
         rotation = dyn.link_rotation
         point = dyn.link_origin_m + rotation @ point_local
         n = rotation @ n_local
-        b = np.cross(rotation[:, 0], n)
+        axis = rotation[:, 0]
+        b = np.array(
+            [axis[1] * n[2] - axis[2] * n[1], axis[2] * n[0] - axis[0] * n[2], axis[0] * n[1] - axis[1] * n[0]]
+        )
         return point, n, b, dyn.point_jacobian(point)
 
     def _within_limits(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
         """Safety, as the admittance law's clamping: a joint at its velocity limit is braked back to it,
         and a joint reaching a position limit is stopped there rather than driven into it (the joint-limit
         constraint would otherwise absorb what the task-space law asks of it, and the law wind up)."""
+        if (
+            np.all(np.abs(qd) <= self._speed_limits)
+            and np.all(q > self._lower + LIMIT_ZONE_RAD)
+            and np.all(q < self._upper - LIMIT_ZONE_RAD)
+        ):
+            return qdd  # the usual case: nowhere near a limit
         over = np.abs(qd) > self._speed_limits
         deadbeat = (np.sign(qd) * self._speed_limits - qd) * self.rate_hz  # back to the limit in one period
         qdd = np.where(over, np.minimum(qdd * np.sign(qd), deadbeat * np.sign(qd)) * np.sign(qd), qdd)

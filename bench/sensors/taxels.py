@@ -198,7 +198,11 @@ class TaxelArray:
             return self.frame_v, False
         self._next_frame_t += self._period_s
         self.frame_index += 1
-        self.frame_v = self._digitise(pressure_to_voltage(self.grid.pressures(patches), self.profile))
+        pressures = self.grid.pressures(patches)
+        volts = np.zeros_like(pressures)
+        loaded = np.flatnonzero(pressures)  # most cells carry no load: the curve gives 0 there
+        volts[loaded] = pressure_to_voltage(pressures[loaded], self.profile)
+        self.frame_v = self._digitise(volts)
         return self.frame_v, True
 
     def pressed(self, frame_v: np.ndarray) -> np.ndarray:
