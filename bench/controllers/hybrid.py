@@ -25,6 +25,8 @@ from pydantic import Field
 from bench.controllers.base import Command, Controller, ControllerParams, Observation
 from bench.pushes import direction_in_link_frame
 from bench.robot import RobotDescriptor
+from bench.sensors.eit_skin import sheet_of
+from bench.sensors.taxels import DEFAULT_TAXEL_PROFILE, TaxelGrid, read_contact
 
 SETTLED_SPEED_RAD_S = 0.01  # after a release, the arm counts as at rest below this joint speed
 LIMIT_ZONE_RAD = 0.05  # within this of a joint limit, motion toward the limit is stopped
@@ -52,9 +54,6 @@ class HybridController(Controller):
     extra_channels = ("ts_contact", "ts_pressed_cells", "ts_voltage_sum_v", "ts_force_n", "ts_guard")
 
     def __init__(self, robot: RobotDescriptor, params: HybridParams | None = None, **kwargs):
-        from bench.sensors.eit_skin import sheet_of
-        from bench.sensors.taxels import DEFAULT_TAXEL_PROFILE, TaxelGrid
-
         super().__init__(robot, params, **kwargs)
         self.profile = DEFAULT_TAXEL_PROFILE
         self.sheet = sheet_of(robot)
@@ -84,8 +83,6 @@ class HybridController(Controller):
         self._extras = dict.fromkeys(self.extra_channels, 0.0)
 
     def step(self, t_s: float, observation: Observation) -> Command:
-        from bench.sensors.taxels import read_contact
-
         q, qd, dyn = observation.q_rad, observation.qdot_rad_s, observation.dynamics
         if self._hold is None:
             self._hold = q.copy()
