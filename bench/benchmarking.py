@@ -72,7 +72,7 @@ class ControlPeriodBench:
 
 
 class PlainStepBench:
-    """The baseline: an identical world (the same robot, its position motors holding the initial pose),
+    """The baseline: an identical world (the same robot, its motors holding the initial pose),
     stepped by 10 plain stepSimulation calls per period: no pushes, sensing, controller or recording."""
 
     def __init__(self, robot_name: str = "jaco2dof"):

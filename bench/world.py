@@ -29,7 +29,7 @@ class ContactGeometry:
 
 
 class World:
-    """The robot, its position motors and the pushes; closed deterministically (a context manager)."""
+    """The robot, its motors (a position loop, or torque mode) and the pushes; closed deterministically."""
 
     def __init__(self, robot: RobotDescriptor, *, gui: bool = False, torque_control: bool = False):
         self.robot = robot
