@@ -21,6 +21,7 @@ from bench.controllers.base import Command, Controller, Observation
 from bench.physics import PHYSICS_RATE_HZ
 from bench.pushes import force_magnitude
 from bench.scenario import LoadedScenario
+from bench.sensors.contact import Patch
 from bench.sensors.torque import TorqueSensor
 from bench.trace import Trace
 from bench.world import World
@@ -290,8 +291,6 @@ class _EpisodeLoop:
     def _patches(self, k: int) -> list:
         """The contact patches on the skin-covered section of the pushes acting at sample k (seen by the EIT
         skin and the taxel array alike); their truth is recorded."""
-        from bench.sensors.contact import Patch
-
         step = k * self.substeps
         patches = []
         row = self._rows[k]

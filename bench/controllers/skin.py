@@ -18,6 +18,7 @@ from pydantic import Field
 from bench.controllers.admittance import AdmittanceDynamicsParams
 from bench.controllers.base import Command, Controller, Observation
 from bench.robot import RobotDescriptor
+from bench.skin_model import combined, winner_take_all
 
 _LOADED: dict[str, object] = {}
 
@@ -66,8 +67,6 @@ class SkinController(Controller):
         return Command(self.command_kind, q_ref, tau_est_nm=self._estimate.copy(), extras=dict(self._extras))
 
     def _read(self, frame_v: np.ndarray) -> np.ndarray:
-        from bench.skin_model import combined, winner_take_all
-
         winner, outputs = self.model.lms_outputs(frame_v)
         touched = bool(np.any(outputs[0] != 0.0))  # lms_outputs zeroes the frames without a touch
         self._extras = {
