@@ -58,6 +58,18 @@ def _parser() -> argparse.ArgumentParser:
 
     sub.add_parser("list", help="robots, controllers, sensor profiles, scenarios, metrics")
     sub.add_parser("schema", help="print the JSON Schema of scenario files")
+
+    compare = sub.add_parser(
+        "compare", help="regressions from BASE to NEW as a Markdown table; exit 0 pass, 1 regression, 2 bad input"
+    )
+    compare.add_argument("base", type=Path, help="results directory, summary.json or pytest-benchmark JSON")
+    compare.add_argument("new", type=Path, help="the same, for the results under test")
+    compare.add_argument("--fail-on", metavar="SPEC", help="bounds: METRIC:+N%% or METRIC:-N, sign = bad direction")
+    compare.add_argument("--allow-missing", action="store_true", help="runs on one side only do not make it exit 2")
+
+    report = sub.add_parser("report", help="report.html + report.md from results directories (never re-simulates)")
+    report.add_argument("results", nargs="+", type=Path, help="results directories (merged; a later run replaces)")
+    report.add_argument("-o", "--out", type=Path, help="output directory (default: RESULTS, when only one is given)")
     return parser
 
 
@@ -84,7 +96,7 @@ def _controller_names(arg: str | None) -> list[str]:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    from bench.report import comparison_table
+    from bench.report import comparison_table, contact_table
     from bench.results import ResultsWriter
     from bench.runner import run_episode
 
@@ -107,7 +119,11 @@ def cmd_run(args: argparse.Namespace) -> int:
         result = run_episode(scenario, name, seed=args.seed, gui=args.gui, options=options)
         writer.add(result, scenario)
         progress(f"{scenario.name} / {name}: {result.status}")
-    print(comparison_table(writer.runs, names))
+    if any(r.get("kind", "push") == "push" for r in writer.runs):
+        print(comparison_table(writer.runs, names))
+    contact = contact_table(writer.runs)
+    if contact:
+        print("\ncontact tasks (Wang and Li 2010):\n" + contact)
     bad = [r for r in writer.runs if r["status"] in BAD_STATUSES]
     for run in bad:
         print(f"touchbench: {run['scenario']} / {run['controller']}: {run['status']}: {run['error']}", file=sys.stderr)
@@ -135,7 +151,12 @@ def _progress(total: int):
 def cmd_validate(args: argparse.Namespace) -> int:
     scenarios = _load(args.paths)
     for scenario in scenarios:
-        print(f"{scenario.path}: ok ({scenario.name}, {len(scenario.spec.pushes)} push(es))")
+        what = (
+            f"{len(scenario.spec.pushes)} push(es)"
+            if scenario.kind == "push"
+            else f"contact task, {scenario.spec.skin}"
+        )
+        print(f"{scenario.path}: ok ({scenario.name}, {what})")
     return EXIT_OK
 
 
@@ -193,12 +214,45 @@ def cmd_train_skin(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def cmd_compare(args: argparse.Namespace) -> int:
+    from bench import compare
+
+    try:
+        bounds = compare.parse_spec(compare.DEFAULT_SPEC if args.fail_on is None else args.fail_on)
+        base, new = compare.load_runs(args.base), compare.load_runs(args.new)
+        result = compare.compare(base, new, bounds)
+    except compare.CompareInputError as exc:
+        print(f"touchbench compare: {exc}", file=sys.stderr)
+        return EXIT_INVALID
+    print(compare.markdown(result, str(args.base), str(args.new), allow_missing=args.allow_missing), end="")
+    return compare.exit_code(result, allow_missing=args.allow_missing)
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    from bench.reporting import ResultsError, build_report
+
+    if args.out is None and len(args.results) > 1:
+        print("touchbench: report: several RESULTS need -o DIR", file=sys.stderr)
+        return EXIT_INVALID
+    out = args.out or (args.results[0].parent if args.results[0].name == "summary.json" else args.results[0])
+    try:
+        paths = build_report(args.results, out)
+    except ResultsError as exc:
+        print(f"touchbench: report: {exc}", file=sys.stderr)
+        return EXIT_INVALID
+    for path in paths:
+        print(path)
+    return EXIT_OK
+
+
 COMMANDS = {
     "run": cmd_run,
     "validate": cmd_validate,
     "list": cmd_list,
     "schema": cmd_schema,
     "train-skin": cmd_train_skin,
+    "compare": cmd_compare,
+    "report": cmd_report,
 }
 
 

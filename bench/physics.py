@@ -16,8 +16,7 @@ from typing import ClassVar, NamedTuple
 import numpy as np
 import pybullet
 
-PHYSICS_RATE_HZ = 1000.0
-GRAVITY_M_S2 = 9.81
+from bench.constants import GRAVITY_M_S2, PHYSICS_RATE_HZ
 
 
 class JointStates(NamedTuple):
@@ -167,6 +166,65 @@ class Physics:
 
     def step(self) -> None:
         self._client.stepSimulation()
+
+    # -- contact tasks: the F/T sensor's joint and a second body on a prismatic joint ------------------
+    def enable_reaction_sensor(self, joint_name: str) -> int:
+        """Switch on PyBullet's reaction-wrench readout of a (fixed) joint of the robot; its joint index."""
+        c = self._client
+        for j in range(self._num_joints):
+            if c.getJointInfo(self._body, j)[1].decode() == joint_name:
+                c.enableJointForceTorqueSensor(self._body, j, True)
+                return j
+        raise ValueError(f"robot has no joint {joint_name!r}")
+
+    def reaction_wrench(self, joint_index: int) -> tuple[float, ...]:
+        """(Fx, Fy, Fz, Mx, My, Mz) the joint transmits, in its joint frame, as of the last step."""
+        return self._client.getJointState(self._body, joint_index)[2]
+
+    def add_slider_body(
+        self, base_position: list[float], half_extents_m: list[float], mass_kg: float, lateral_friction: float
+    ) -> int:
+        """A box of mass_kg on a vertical prismatic joint above a fixed base (its motor off): the body a
+        tool presses on. Returns its body id."""
+        c = self._client
+        box = c.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half_extents_m)
+        visual = c.createVisualShape(pybullet.GEOM_BOX, halfExtents=half_extents_m, rgbaColor=[0.9, 0.7, 0.6, 1])
+        body = c.createMultiBody(
+            baseMass=0.0,
+            basePosition=base_position,
+            linkMasses=[mass_kg],
+            linkCollisionShapeIndices=[box],
+            linkVisualShapeIndices=[visual],
+            linkPositions=[[0.0, 0.0, 0.0]],
+            linkOrientations=[[0.0, 0.0, 0.0, 1.0]],
+            linkInertialFramePositions=[[0.0, 0.0, 0.0]],
+            linkInertialFrameOrientations=[[0.0, 0.0, 0.0, 1.0]],
+            linkParentIndices=[0],
+            linkJointTypes=[pybullet.JOINT_PRISMATIC],
+            linkJointAxis=[[0.0, 0.0, 1.0]],
+        )
+        c.changeDynamics(body, 0, lateralFriction=lateral_friction, linearDamping=0.0, angularDamping=0.0)
+        c.setJointMotorControl2(body, 0, pybullet.VELOCITY_CONTROL, force=0.0)
+        return body
+
+    def slider_state(self, body: int) -> tuple[float, float]:
+        """(position m, velocity m/s) of a slider body's prismatic joint."""
+        state = self._client.getJointState(body, 0)
+        return state[0], state[1]
+
+    def set_slider_force(self, body: int, force_n: float) -> None:
+        """A force along a slider body's joint for the next step only."""
+        self._client.setJointMotorControl2(body, 0, pybullet.TORQUE_CONTROL, force=force_n)
+
+    def set_tool_friction(self, link: int, lateral_friction: float) -> None:
+        self._check_link(link)
+        self._client.changeDynamics(self._body, link, lateralFriction=lateral_friction)
+
+    def contacts_with(self, body: int, link: int) -> list[tuple[tuple[float, ...], tuple[float, ...], float]]:
+        """Contact points between a robot link and another body as of the last step: (position on the
+        robot, normal from the other body toward the robot, normal force N) each."""
+        points = self._client.getContactPoints(bodyA=self._body, bodyB=body, linkIndexA=link)
+        return [(pt[5], pt[7], pt[9]) for pt in points]  # contactNormalOnB points from B toward A
 
     # -- model terms (movable joints only, Python lists) -------------------------------------------
     def gravity_torque(self, q: np.ndarray) -> np.ndarray:

@@ -27,6 +27,7 @@ def _cell(run: dict[str, Any] | None, push_index: int) -> tuple[str, str, str]:
 
 def comparison_table(runs: list[dict[str, Any]], controllers: list[str]) -> str:
     """A row per scenario and push; per controller: delay (s), force at response (N), direction cosine."""
+    runs = [r for r in runs if r.get("kind", "push") == "push"]
     by_key = {(r["scenario"], r["controller"]): r for r in runs}
     scenarios = list(dict.fromkeys(r["scenario"] for r in runs))
     header1 = ["scenario", "push", "where", ""]
@@ -56,12 +57,46 @@ def comparison_table(runs: list[dict[str, Any]], controllers: list[str]) -> str:
             for name in controllers:
                 row += list(_cell(by_key.get((scenario, name)), push["index"]))
             rows.append(row)
-    table = [header1, header2, *rows]
-    widths = [max(len(r[i]) for r in table) for i in range(len(header1))]
-    lines = ["  ".join(cell.ljust(w) for cell, w in zip(r, widths, strict=True)).rstrip() for r in table]
-    lines.insert(2, "-" * max(len(line) for line in lines))
+    lines = _layout([header1, header2, *rows], 2)
     legend = (
         "delay_s: response - onset; force_N: push force at response; dir_cos: cosine of contact-point motion "
         "and force; none: no response; * confounded; ! run not ok; fm: false motion"
     )
     return "\n".join([*lines, "", legend])
+
+
+def _layout(table: list[list[str]], header_rows: int) -> list[str]:
+    widths = [max(len(r[i]) for r in table) for i in range(len(table[0]))]
+    lines = ["  ".join(cell.ljust(w) for cell, w in zip(r, widths, strict=True)).rstrip() for r in table]
+    lines.insert(header_rows, "-" * max(len(line) for line in lines))
+    return lines
+
+
+CONTACT_COLUMNS = (
+    ("force_rmse_n", "rmse_N", ".2f"),
+    ("first_contact_overshoot_n", "overshoot_N", ".2f"),
+    ("settling_time_s", "settle_s", ".2f"),
+    ("path_error_m", "path_mm", ".2f"),
+)
+
+
+def contact_table(runs: list[dict[str, Any]]) -> str:
+    """A row per contact-task run (only controllers that support contact tasks run them): its four metrics."""
+    runs = [r for r in runs if r.get("kind") == "contact" and r["status"] != "skipped"]
+    if not runs:
+        return ""
+    rows = [["scenario", "controller", "skin", "status", *(label for _, label, _ in CONTACT_COLUMNS)]]
+    for run in runs:
+        metrics = run["contact"]
+        cells = []
+        for key, _, spec in CONTACT_COLUMNS:
+            value = metrics.get(key)
+            cells.append(_fmt(value * 1000 if key == "path_error_m" and value is not None else value, spec))
+        skin = metrics.get("skin") if isinstance(metrics.get("skin"), str) else "custom"
+        rows.append([run["scenario"], run["controller"], skin, run["status"], *cells])
+    legend = (
+        "rmse_N: RMS of true normal force - desired, from first contact; overshoot_N: largest excess over the "
+        "desired force in the first second of contact; settle_s: from first contact into the settling band; "
+        "path_mm: RMS tracking error along the path"
+    )
+    return "\n".join([*_layout(rows, 1), "", legend])

@@ -14,6 +14,7 @@ from typing import Any
 
 from bench import __version__
 from bench.atomic import write_text_atomic
+from bench.contact_metrics import CONTACT_METRIC_KEYS, contact_metrics
 from bench.metrics import (
     DEFAULT_THRESHOLDS,
     PUSH_METRIC_KEYS,
@@ -39,6 +40,9 @@ def run_record(
     """One run's entry in summary.json: identity, status, timing and every metric."""
     spec = scenario.spec
     trace = result.trace
+    if scenario.kind == "contact":
+        contact = _contact_entry(result, spec)
+        return {**_identity(result, scenario, trace_file), "false_motion_deg": None, "pushes": [], "contact": contact}
     pushes = []
     for index, push in enumerate(spec.pushes):
         entry: dict[str, Any] = {
@@ -58,8 +62,18 @@ def run_record(
         pushes.append(entry)
     first_start = min((p.start for p in spec.pushes), default=None)
     return {
+        **_identity(result, scenario, trace_file),
+        "false_motion_deg": false_motion_deg(trace, first_start) if trace is not None else None,
+        "pushes": pushes,
+    }
+
+
+def _identity(result: EpisodeResult, scenario: LoadedScenario, trace_file: str | None) -> dict[str, Any]:
+    """The fields every run record has, of either kind."""
+    return {
         "scenario": result.scenario,
         "scenario_file": str(scenario.path),
+        "kind": scenario.kind,
         "controller": result.controller,
         "seed": result.seed,
         "status": result.status,
@@ -67,10 +81,18 @@ def run_record(
         "wall_time_s": result.wall_time_s,
         "sim_time_s": result.sim_time_s,
         "real_time_factor": result.real_time_factor,
-        "false_motion_deg": false_motion_deg(trace, first_start) if trace is not None else None,
         "trace": trace_file,
-        "pushes": pushes,
     }
+
+
+def _contact_entry(result: EpisodeResult, spec) -> dict[str, Any]:
+    """A contact run's task and metrics (null when it was skipped or failed before a sample)."""
+    entry: dict[str, Any] = {"skin": spec.skin if isinstance(spec.skin, str) else spec.skin.model_dump()}
+    if result.trace is not None and len(result.trace) > 0:
+        entry.update(contact_metrics(result.trace, spec.task, spec.duration))
+    else:
+        entry.update(dict.fromkeys(CONTACT_METRIC_KEYS))
+    return entry
 
 
 def _json_safe(value: Any) -> Any:

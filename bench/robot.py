@@ -31,6 +31,26 @@ class JointLimits(StrictModel):
     velocity_rad_s: float
 
 
+class TactilePad(StrictModel):
+    """A flat grid of taxels wrapped on the tool's arc-like tip: u along the arc (in the arm's plane), v across."""
+
+    rows: int = Field(gt=0, description="cells across the arc")
+    cols: int = Field(gt=0, description="cells along the arc")
+    pitch_m: float = Field(gt=0)
+
+
+class Tool(StrictModel):
+    """The end-effector of a contact-task robot: its link, the F/T sensor's joint, its spherical tip and pad."""
+
+    link: str
+    ft_joint: str = Field(description="the fixed joint between the last link and the tool: the F/T sensor")
+    mass_kg: float = Field(gt=0, description="what the F/T sensor carries beyond it (its gravity is compensated)")
+    tip_centre_m: tuple[float, float, float] = Field(strict=False, description="tip sphere centre, tool frame")
+    tip_radius_m: float = Field(gt=0)
+    approach_axis: tuple[float, float, float] = Field(strict=False, description="tool-frame axis toward the tip")
+    pad: TactilePad
+
+
 class RobotDescriptor(StrictModel):
     """What a robot offers: its URDF, movable joints, the pushable link and its sensors."""
 
@@ -45,6 +65,7 @@ class RobotDescriptor(StrictModel):
     initial_q: tuple[float, ...] = Field(strict=False)
     position_loop: PositionLoop
     sensors: tuple[str, ...] = Field((), strict=False)
+    tool: Tool | None = Field(None, description="the end-effector of contact tasks (F/T sensor, tactile pad)")
     # Filled from the URDF when loaded, not written in the descriptor.
     directory: str = Field(default="", exclude=True)
     limits: tuple[JointLimits, ...] = Field(default=(), exclude=True)
@@ -130,6 +151,22 @@ def _load_descriptor(path: Path) -> RobotDescriptor:
                     f"must lie on the link: 0 <= start < end <= {robot.link_length_m:g} m",
                 )
             )
+    if robot.tool is not None:
+        joints = {x.get("name"): x for x in ET.parse(robot.urdf_path).getroot().iter("joint")}
+        ft = joints.get(robot.tool.ft_joint)
+        if robot.tool.link not in links:
+            problems.append(Problem(str(path), *positions.get(("tool", "link"), (1, 1)), "tool.link", "no such link"))
+        if ft is None or ft.get("type") != "fixed" or ft.find("child").get("link") != robot.tool.link:
+            problems.append(
+                Problem(
+                    str(path),
+                    *positions.get(("tool", "ft_joint"), (1, 1)),
+                    "tool.ft_joint",
+                    f"must be the fixed joint whose child is {robot.tool.link!r}",
+                )
+            )
+    if "ft" in robot.sensors and robot.tool is None:
+        problems.append(Problem(str(path), *positions.get(("sensors",), (1, 1)), "sensors", "ft needs a tool"))
     if "eit_skin" in robot.sensors and robot.skin_section_m is None:
         problems.append(
             Problem(str(path), *positions.get(("sensors",), (1, 1)), "sensors", "eit_skin needs a skin_section_m")

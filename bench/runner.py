@@ -39,6 +39,28 @@ class ControllerFailed(Exception):
     """The controller raised or returned an invalid command."""
 
 
+class StateGuard:
+    """Ends a run as diverged on a non-finite state, a joint beyond its limits or far too fast."""
+
+    def __init__(self, robot):
+        self.names = robot.joints
+        self.lower = [lim.lower_rad - LIMIT_MARGIN_RAD for lim in robot.limits]
+        self.upper = [lim.upper_rad + LIMIT_MARGIN_RAD for lim in robot.limits]
+        self.speed_cap = [SPEED_FACTOR * lim.velocity_rad_s for lim in robot.limits]
+
+    def __call__(self, state, t: float) -> None:
+        for j, (q, qd) in enumerate(zip(state.q_rad.tolist(), state.qdot_rad_s.tolist(), strict=True)):
+            name = self.names[j]
+            if not (math.isfinite(q) and math.isfinite(qd)):
+                raise Diverged(f"non-finite state of joint {name} at t = {t:.2f} s")
+            if not self.lower[j] <= q <= self.upper[j]:
+                raise Diverged(f"joint {name} at {q:.3f} rad, beyond its limits, at t = {t:.2f} s")
+            if abs(qd) > self.speed_cap[j]:
+                raise Diverged(
+                    f"joint {name} at {qd:.2f} rad/s, over {SPEED_FACTOR:g}x its speed limit, at t = {t:.2f} s"
+                )
+
+
 @dataclass
 class EpisodeResult:
     scenario: str
@@ -89,8 +111,8 @@ def _push_force(push, n_steps: int) -> _PushForce:
 
 def seeds_for(seed: int) -> dict[str, np.random.SeedSequence]:
     """One independent seed sequence per random object of a run, derived from the scenario seed."""
-    torque_sensor, controller, skin, taxels = np.random.SeedSequence(seed).spawn(4)
-    return {"torque_sensor": torque_sensor, "controller": controller, "eit_skin": skin, "taxels": taxels}
+    torque_sensor, controller, skin, taxels, ft = np.random.SeedSequence(seed).spawn(5)  # the first 4 as before
+    return {"torque_sensor": torque_sensor, "controller": controller, "eit_skin": skin, "taxels": taxels, "ft": ft}
 
 
 def run_episode(
@@ -125,7 +147,7 @@ def simulate(scenario: LoadedScenario, controller: Controller, *, seed: int, gui
     loop = None
     status, error = "ok", None
     try:
-        loop = _EpisodeLoop(scenario, controller, seed, gui)
+        loop = _episode_loop_class(scenario.kind)(scenario, controller, seed, gui)
         loop.run()
     except Diverged as exc:
         status, error = "diverged", str(exc)
@@ -143,6 +165,15 @@ def simulate(scenario: LoadedScenario, controller: Controller, *, seed: int, gui
     return EpisodeResult(
         scenario.name, controller.name, seed, status, error, trace, wall, loop.samples_done / controller.rate_hz
     )
+
+
+def _episode_loop_class(kind: str) -> type:
+    """The episode loop of a scenario kind."""
+    if kind == "contact":
+        from bench.contact_runner import ContactEpisodeLoop
+
+        return ContactEpisodeLoop
+    return _EpisodeLoop
 
 
 @dataclass(frozen=True)
@@ -199,9 +230,7 @@ class _EpisodeLoop:
             last = push.first_step + len(push.forces) - 1
             for k in range(push.first_step // self.substeps, min(last // self.substeps + 1, self.n_samples)):
                 self._acting[k].append(i)
-        self.lower = [lim.lower_rad - LIMIT_MARGIN_RAD for lim in self.robot.limits]
-        self.upper = [lim.upper_rad + LIMIT_MARGIN_RAD for lim in self.robot.limits]
-        self.speed_cap = [SPEED_FACTOR * lim.velocity_rad_s for lim in self.robot.limits]
+        self._guard = StateGuard(self.robot)
         self._allocate_trace(len(pushes))
         self.world = World(self.robot, gui=gui, torque_control=controller.command_kind == "joint_torque")
         self.contacts = [self.world.contact_geometry(p.location, p.direction_deg) for p in pushes]
@@ -344,16 +373,3 @@ class _EpisodeLoop:
             row[self._slices["tau_est"]] = command.tau_est_nm
         for name, value in command.extras.items():
             row[self._extra_index[name]] = value
-
-    def _guard(self, state, t: float) -> None:
-        """End the run as diverged on a non-finite state, a joint beyond its limits or far too fast."""
-        for j, (q, qd) in enumerate(zip(state.q_rad.tolist(), state.qdot_rad_s.tolist(), strict=True)):
-            name = self.robot.joints[j]
-            if not (math.isfinite(q) and math.isfinite(qd)):
-                raise Diverged(f"non-finite state of joint {name} at t = {t:.2f} s")
-            if not self.lower[j] <= q <= self.upper[j]:
-                raise Diverged(f"joint {name} at {q:.3f} rad, beyond its limits, at t = {t:.2f} s")
-            if abs(qd) > self.speed_cap[j]:
-                raise Diverged(
-                    f"joint {name} at {qd:.2f} rad/s, over {SPEED_FACTOR:g}x its speed limit, at t = {t:.2f} s"
-                )

@@ -12,12 +12,14 @@ from pathlib import Path
 from typing import Any, Literal
 
 import pydantic
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from bench import controllers
+from bench.contact_task import ContactSensors, ContactTask
 from bench.pushes import DIRECTIONS_DEG, PROFILES
 from bench.robot import RobotDescriptor, load_robot
 from bench.sensors.torque import TORQUE_PROFILES, TorqueSensorProfile, resolve_torque_profile
+from bench.skin_body import SkinBody, SkinName, resolve_skin
 from bench.strict import StrictModel
 from bench.yamlio import (
     InputError,
@@ -31,6 +33,7 @@ from bench.yamlio import (
 )
 
 SCENARIO_KIND = "push"
+SCENARIO_KINDS = ("push", "contact")
 NAME_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9._-]{0,99}$"  # names become file names: no paths, no spaces
 MAX_PEAK_N = 200.0
 DEFAULT_RISE = DEFAULT_FALL = 0.2
@@ -83,6 +86,7 @@ class Sensors(StrictModel):
 class Scenario(StrictModel):
     """A push scenario: what the person does to the arm, and for how long."""
 
+    kind: Literal["push"] = Field("push", description="push (default) | contact (see ContactScenario)")
     name: str | None = Field(None, pattern=NAME_PATTERN, description="default: the file's stem; letters, digits, . _ -")
     description: str = ""
     robot: str = Field("jaco2dof", description="a name in robots/ or a path to a robot descriptor")
@@ -93,27 +97,55 @@ class Scenario(StrictModel):
     pushes: list[Push]
 
 
+class ContactScenario(StrictModel):
+    """A contact-task scenario: which robot, which skin, what task, for how long."""
+
+    kind: Literal["contact"]
+    name: str | None = Field(None, pattern=NAME_PATTERN, description="default: the file's stem")
+    description: str = ""
+    robot: str = Field("wangli2link", description="a robot with a tool (F/T sensor and tactile pad)")
+    duration: float = Field(gt=0, le=120, description="s")
+    seed: int = Field(0, ge=0)
+    skin: SkinName | SkinBody = Field("soft", description="soft | hard, or {mass_kg, damping_ns_m, stiffness_n_m}")
+    task: ContactTask = Field(default_factory=ContactTask)
+    sensors: ContactSensors = Field(default_factory=ContactSensors)
+    controllers: dict[str, dict[str, Any]] = Field(default_factory=dict, description="per-controller overrides")
+
+    @model_validator(mode="after")
+    def _path_within_duration(self) -> ContactScenario:
+        end = self.task.path_start_s + self.task.path_duration_s
+        if self.task.path_length_m > 0 and end > self.duration + 1e-9:
+            raise ValueError(f"the path ends at {end:g} s, after the scenario's duration {self.duration:g} s")
+        return self
+
+
 @dataclass(frozen=True)
 class LoadedScenario:
     """A validated scenario with what it resolves to: its file, name, robot and sensor profiles."""
 
-    spec: Scenario
+    spec: Scenario | ContactScenario
     path: Path
     name: str
     robot: RobotDescriptor
-    torque_profile: Any
-    kind: str = SCENARIO_KIND
+    torque_profile: Any = None  # push scenarios
+    skin_body: SkinBody | None = None  # contact scenarios
+
+    @property
+    def kind(self) -> str:
+        return self.spec.kind
 
     @property
     def sensor_profiles(self) -> dict[str, Any]:
+        if self.kind == "contact":
+            return {"ft": self.spec.sensors.ft}
         return {"torque": self.torque_profile}
 
 
 def scenario_schema() -> dict[str, Any]:
-    """JSON Schema of scenario files, for editors."""
-    schema = Scenario.model_json_schema()
+    """JSON Schema of scenario files (either kind), for editors."""
+    schema = pydantic.TypeAdapter(Scenario | ContactScenario).json_schema()
     schema["$schema"] = "https://json-schema.org/draft/2020-12/schema"
-    schema["title"] = "touchbench push scenario"
+    schema["title"] = "touchbench scenario (push or contact)"
     return schema
 
 
@@ -177,7 +209,8 @@ def _registry_problems(data: dict[str, Any], file: str, positions: Positions) ->
     """Sensor profiles and controller overrides, checked against their registries."""
     problems = []
     sensors = data.get("sensors")
-    if isinstance(sensors, dict) and isinstance(sensors.get("torque"), (str, dict)):
+    push_kind = data.get("kind", "push") == "push"
+    if push_kind and isinstance(sensors, dict) and isinstance(sensors.get("torque"), (str, dict)):
         try:
             resolve_torque_profile(sensors["torque"])
         except pydantic.ValidationError as exc:
@@ -206,14 +239,19 @@ def load_scenario(path: Path) -> LoadedScenario:
     if not isinstance(data, dict):
         kind = type(data).__name__
         raise InputError([Problem(file, 1, 1, "<document>", f"a scenario must be a mapping, not a {kind}")])
+    kind = data.get("kind", "push")
+    if kind not in SCENARIO_KINDS:
+        line, col = position_of(("kind",), positions)
+        raise InputError([Problem(file, line, col, "kind", f"unknown kind {kind!r} (accepted: push, contact)")])
+    model = ContactScenario if kind == "contact" else Scenario
     problems: list[Problem] = []
     scenario = None
     try:
-        scenario = Scenario.model_validate(data)
+        scenario = model.model_validate(data)
     except pydantic.ValidationError as exc:
-        problems += problems_from_validation(exc, file, positions, Scenario)
+        problems += problems_from_validation(exc, file, positions, model)
     robot = None
-    robot_spec = data.get("robot", "jaco2dof")
+    robot_spec = data.get("robot", "wangli2link" if kind == "contact" else "jaco2dof")
     if isinstance(robot_spec, str):
         try:
             robot = load_robot(robot_spec, relative_to=path)
@@ -221,12 +259,18 @@ def load_scenario(path: Path) -> LoadedScenario:
             problems.append(_problem(file, positions, ("robot",), str(exc)))
         except InputError as exc:
             problems += exc.problems
-    problems += _push_problems(data.get("pushes"), data.get("duration"), robot, file, positions)
+    if kind == "contact":
+        if robot is not None and robot.tool is None:
+            problems.append(_problem(file, positions, ("robot",), f"robot {robot.name} has no tool for contact tasks"))
+    else:
+        problems += _push_problems(data.get("pushes"), data.get("duration"), robot, file, positions)
     problems += _registry_problems(data, file, positions)
     if scenario is not None and scenario.name is None and not re.match(NAME_PATTERN, path.stem):
         problems.append(Problem(file, 1, 1, "name", f"the file's stem {path.stem!r} is no valid name; give a `name:`"))
     if problems or scenario is None or robot is None:
         raise InputError(problems)
+    if kind == "contact":
+        return LoadedScenario(scenario, path, scenario.name or path.stem, robot, skin_body=resolve_skin(scenario.skin))
     return LoadedScenario(
         spec=scenario,
         path=path,

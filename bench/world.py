@@ -100,15 +100,17 @@ class World:
             out.append((np.array(force), np.array(point), np.array(tau)))
         return out
 
-    def link_pose(self) -> tuple[np.ndarray, np.ndarray]:
-        """(origin, rotation) of the pushed link's URDF frame in the world."""
-        ((position, quaternion),) = self.physics.link_poses([self.link])
+    def link_pose(self, link: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """(origin, rotation) of a link's URDF frame in the world (default: the pushed link)."""
+        ((position, quaternion),) = self.physics.link_poses([self.link if link is None else link])
         return np.array(position), np.array(_rotation_rows(quaternion))
 
-    def dynamics(self, q_rad: np.ndarray, qdot_rad_s: np.ndarray) -> Dynamics:
-        """The model terms a torque controller needs, from PyBullet through the wrapper."""
-        origin, rotation = self.link_pose()
-        jv, jw = self.physics.jacobian(self.link, [0.0, 0.0, 0.0], q_rad)  # at the link frame's origin
+    def dynamics(self, q_rad: np.ndarray, qdot_rad_s: np.ndarray, link: int | None = None) -> Dynamics:
+        """The model terms a torque controller needs, from PyBullet through the wrapper, with the frame
+        and Jacobians of a link (default: the pushed link)."""
+        link = self.link if link is None else link
+        origin, rotation = self.link_pose(link)
+        jv, jw = self.physics.jacobian(link, [0.0, 0.0, 0.0], q_rad)  # at the link frame's origin
         return Dynamics(
             mass_matrix=self.physics.mass_matrix(q_rad),
             bias_nm=self.physics.bias_torque(q_rad, qdot_rad_s),

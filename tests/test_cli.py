@@ -12,6 +12,8 @@ import pytest
 
 from bench import controllers
 from bench.cli import main
+from bench.contact_metrics import CONTACT_METRIC_KEYS
+from bench.contact_runner import contact_trace_columns
 from bench.metrics import PUSH_METRIC_KEYS
 from bench.results import SCHEMA_VERSION
 from bench.runner import trace_columns
@@ -66,16 +68,23 @@ def test_run_of_the_shipped_suite_writes_the_results_contract(suite_run):
     assert len(summary["runs"]) == len(files) * len(names)  # every scenario with every default controller
     for run in summary["runs"]:
         assert set(run) >= RUN_KEYS
+        cls = controllers.get(run["controller"])
+        if run["kind"] == "contact" and "contact" not in cls.scenario_kinds:
+            assert run["status"] == "skipped" and run["trace"] is None and "contact" in run["error"]
+            continue
         assert run["status"] == "ok", run["error"]
         for push in run["pushes"]:
             assert set(push) >= PUSH_KEYS
         with open(out / run["trace"], newline="") as handle:
             header = next(csv.reader(handle))
+        if run["kind"] == "contact":
+            assert header == contact_trace_columns(2, cls.extra_channels)
+            assert set(run["contact"]) >= set(CONTACT_METRIC_KEYS) and run["contact"]["force_rmse_n"] is not None
+            continue
         n_pushes = len(run["pushes"])
         assert set(REQUIRED_COLUMNS) <= set(header)
         for k in range(n_pushes):
             assert {f"f{k}x", f"f{k}y", f"f{k}z", f"p{k}x", f"p{k}y", f"p{k}z"} <= set(header)
-        cls = controllers.get(run["controller"])
         assert header == trace_columns(
             2, n_pushes, cls.extra_channels, skin=bool({"eit_skin", "taxels"} & cls.observations)
         )
@@ -114,7 +123,7 @@ def test_list_and_schema(capsys):
     for word in ("jaco2dof", "position", "admittance", "jaco, ideal", "fig5.yaml", "delay_s", "false_motion_deg"):
         assert word in listed
     assert main(["schema"]) == 0
-    assert json.loads(capsys.readouterr().out)["title"] == "touchbench push scenario"
+    assert json.loads(capsys.readouterr().out)["title"] == "touchbench scenario (push or contact)"
 
 
 def test_a_crashing_run_is_recorded_with_its_trace_and_exit_1(tmp_path, monkeypatch, capsys):

@@ -190,8 +190,12 @@ def test_shipped_scenarios_are_valid_and_carry_no_overrides():
     scenarios = load_scenarios([SCENARIOS])
     assert len(scenarios) >= 20
     for scenario in scenarios:
-        assert scenario.spec.controllers == {}, scenario.path
         assert "sensors" not in scenario.spec.model_fields_set, scenario.path
+        if scenario.kind == "push":
+            assert scenario.spec.controllers == {}, scenario.path
+        else:  # the Wang-Li experiments switch the TS strategies (with / without TS), nothing else
+            assert set(scenario.spec.controllers) <= {"hybrid"}, scenario.path
+            assert all(set(o) <= {"ts_strategies"} for o in scenario.spec.controllers.values()), scenario.path
     names = {s.name for s in scenarios}
     assert {"fig4", "fig5", "fig10", "idle"} <= names
 
@@ -208,9 +212,12 @@ def test_fig5_is_exactly_the_calibration_scenario():
 
 def test_schema_lists_the_fields():
     schema = scenario_schema()
-    assert schema["required"] == ["duration", "pushes"]
-    assert schema["additionalProperties"] is False
+    push, contact = (schema["$defs"][name] for name in ("Scenario", "ContactScenario"))
+    assert push["required"] == ["duration", "pushes"]
+    assert contact["required"] == ["kind", "duration"]
+    assert push["additionalProperties"] is False and contact["additionalProperties"] is False
     assert "direction" in schema["$defs"]["Push"]["properties"]
+    assert "desired_force_n" in schema["$defs"]["ContactTask"]["properties"]
 
 
 KEYS = [

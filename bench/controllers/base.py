@@ -10,7 +10,7 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import ClassVar, Literal
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 from pydantic import BaseModel
@@ -20,8 +20,8 @@ from bench.strict import StrictModel
 
 CommandKind = Literal["joint_position", "joint_torque"]
 # Observation names a controller may ask for; the runner computes only what is asked.
-OBSERVATIONS = frozenset({"joint_state", "joint_torque", "eit_skin", "taxels", "dynamics"})
-SENSORS = frozenset({"joint_torque", "eit_skin", "taxels"})  # observations that need a sensor on the robot
+OBSERVATIONS = frozenset({"joint_state", "joint_torque", "eit_skin", "taxels", "dynamics", "ft", "task"})
+SENSORS = frozenset({"joint_torque", "eit_skin", "taxels", "ft"})  # observations that need a sensor on the robot
 
 
 class ControllerParams(StrictModel):
@@ -58,7 +58,10 @@ class Observation:
     skin_frame_new: bool = False  # whether that frame arrived at this step (frames come at 40 Hz)
     taxel_frame_v: np.ndarray | None = None  # the taxel array's latest frame (volts per cell), if observed
     taxel_frame_new: bool = False
-    dynamics: Dynamics | None = None  # model terms at this state, if observed
+    dynamics: Dynamics | None = None  # model terms at this state, if observed (contact tasks: the tool's frame)
+    ft_wrench: np.ndarray | None = None  # F/T sensor: (Fx, Fy, Fz, Mx, My, Mz) the environment applies to the tool,
+    #                                      in the tool frame (contact tasks)
+    task: Any = None  # contact tasks: the task's ContactReference at t_s (bench.contact_task)
 
 
 @dataclass(frozen=True)
@@ -98,11 +101,16 @@ class Controller(ABC):
         self.sensor_profiles = dict(sensor_profiles or {})
 
     @classmethod
+    def observations_for(cls, scenario_kind: str) -> frozenset[str]:
+        """What it observes in a scenario of this kind (by default the same in every kind)."""
+        return cls.observations
+
+    @classmethod
     def unsupported_reason(cls, robot: RobotDescriptor, scenario_kind: str) -> str | None:
         """None if this controller can run on the robot and scenario kind, else why not."""
         if scenario_kind not in cls.scenario_kinds:
             return f"{cls.name} does not support {scenario_kind!r} scenarios"
-        needed = SENSORS & cls.observations
+        needed = SENSORS & cls.observations_for(scenario_kind)
         missing = sorted(needed - set(robot.sensors))
         if missing:
             return f"robot {robot.name} has no {', '.join(missing)} sensor"

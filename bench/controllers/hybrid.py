@@ -19,10 +19,13 @@ pushes on the link I-III are its only source of contact point, normal and force,
 
 from __future__ import annotations
 
+from typing import Literal
+
 import numpy as np
-from pydantic import Field
+from pydantic import Field, field_validator
 
 from bench.controllers.base import Command, Controller, ControllerParams, Observation
+from bench.controllers.hybrid_contact import ContactLaw
 from bench.pushes import direction_in_link_frame
 from bench.robot import RobotDescriptor
 from bench.sensors.eit_skin import sheet_of
@@ -42,13 +45,30 @@ class HybridParams(ControllerParams):
     hold_damping_ratio: float = Field(1.0, gt=0, le=2, description="of the joint-space hold")
     singularity_damping_m: float = Field(0.02, gt=0, description="damped inverse of J_t, m (ASSUMPTION)")
     pressure_limit_pa: float = Field(150e3, gt=0, description="strategy IV: a cell above this -> yield faster")
-    guard_scale: float = Field(0.5, gt=0, le=1, description="strategy IV: M_d and B_d scaled by this")
+    guard_scale: float = Field(0.5, gt=0, le=1, description="strategy IV: M_d, B_d (pushes) or F_d (contact) x this")
+    ts_strategies: list[Literal["I", "II", "III", "IV"]] = Field(
+        ["I", "II", "III", "IV"],
+        description="Table I strategies in use; on pushes I-III are always on (the taxels are the only contact sensor)",
+    )
+    # Contact tasks (bench.controllers.hybrid_contact). ASSUMPTIONS: the paper's M_d, B_d, K_d are lost in our copy.
+    contact_inertia_kg: float = Field(1.0, gt=0, description="M_d of the contact task, kg")
+    contact_damping_ns_m: float = Field(80.0, gt=0, description="B_d of the contact task, N s/m")
+    contact_stiffness_n_m: float = Field(2000.0, gt=0, description="K_d along the path, N/m")
+    approach_speed_m_s: float = Field(0.01, gt=0, le=0.1, description="strategy I: approach speed before contact")
+
+    @field_validator("ts_strategies")
+    @classmethod
+    def _unique(cls, value: list[str]) -> list[str]:
+        if len(set(value)) != len(value):
+            raise ValueError("list each strategy once")
+        return sorted(value, key=["I", "II", "III", "IV"].index)
 
 
 class HybridController(Controller):
     name = "hybrid"
     command_kind = "joint_torque"
     observations = frozenset({"joint_state", "taxels", "dynamics"})
+    scenario_kinds = frozenset({"push", "contact"})
     Params = HybridParams
     rate_hz = 200.0  # twice the taxel frame rate; 1 kHz would cost 5x the Python per simulated second
     extra_channels = ("ts_contact", "ts_pressed_cells", "ts_voltage_sum_v", "ts_force_n", "ts_guard")
@@ -56,8 +76,8 @@ class HybridController(Controller):
     def __init__(self, robot: RobotDescriptor, params: HybridParams | None = None, **kwargs):
         super().__init__(robot, params, **kwargs)
         self.profile = DEFAULT_TAXEL_PROFILE
-        self.sheet = sheet_of(robot)
-        self.grid = TaxelGrid.of_sheet(self.sheet, self.profile.pitch_m)
+        self.sheet = sheet_of(robot) if robot.skin_section_m is not None else None
+        self.grid = TaxelGrid.of_sheet(self.sheet, self.profile.pitch_m) if self.sheet is not None else None
         p = self.params
         omega = 2.0 * np.pi * p.hold_frequency_hz
         self.kp, self.kd = omega**2, 2.0 * p.hold_damping_ratio * omega
@@ -66,10 +86,17 @@ class HybridController(Controller):
         self._upper = np.array([lim.upper_rad for lim in robot.limits])
 
     @classmethod
+    def observations_for(cls, scenario_kind: str) -> frozenset[str]:
+        return cls.observations | {"ft", "task"} if scenario_kind == "contact" else cls.observations
+
+    @classmethod
     def unsupported_reason(cls, robot: RobotDescriptor, scenario_kind: str) -> str | None:
         if robot.dof != 2:
             return f"hybrid's task frame [n b] is 2-D; robot {robot.name} has {robot.dof} joints"
-        if robot.skin_section_m is None:
+        if scenario_kind == "contact":
+            if robot.tool is None:
+                return f"robot {robot.name} has no tool for contact tasks"
+        elif robot.skin_section_m is None:
             return f"robot {robot.name} has no skin-covered section for the taxel array"
         return super().unsupported_reason(robot, scenario_kind)
 
@@ -81,8 +108,15 @@ class HybridController(Controller):
         self._e_b = 0.0  # displacement along b since the contact began, integrated along the turning b
         self._jt_previous: np.ndarray | None = None
         self._extras = dict.fromkeys(self.extra_channels, 0.0)
+        self._contact_law = None
 
     def step(self, t_s: float, observation: Observation) -> Command:
+        if observation.task is not None:  # a contact task (bench.controllers.hybrid_contact)
+            if self._contact_law is None:
+                self._contact_law = ContactLaw(self.robot, self.params, self.rate_hz)
+            tau, tau_est, q_desired = self._contact_law.step(observation)
+            extras = dict(self._contact_law.extras)
+            return Command(self.command_kind, tau, tau_est_nm=tau_est, reference_rad=q_desired, extras=extras)
         q, qd, dyn = observation.q_rad, observation.qdot_rad_s, observation.dynamics
         if self._hold is None:
             self._hold = q.copy()
@@ -110,7 +144,13 @@ class HybridController(Controller):
             "ts_pressed_cells": float(contact.n_pressed if contact else 0),
             "ts_voltage_sum_v": float(contact.voltage_sum_v if contact else 0.0),
             "ts_force_n": float(contact.force_n if contact else 0.0),
-            "ts_guard": float(bool(contact and contact.max_pressure_pa > self.params.pressure_limit_pa)),
+            "ts_guard": float(
+                bool(
+                    contact
+                    and "IV" in self.params.ts_strategies
+                    and contact.max_pressure_pa > self.params.pressure_limit_pa
+                )
+            ),
         }
         return Command(
             self.command_kind, tau, tau_est_nm=tau_est, reference_rad=self._hold.copy(), extras=dict(self._extras)
@@ -156,7 +196,7 @@ class HybridController(Controller):
             self._jt_previous = None
         m_d, b_d = p.inertia_kg, p.damping_ns_m
         m_n, b_n = m_d, b_d
-        if contact.max_pressure_pa > p.pressure_limit_pa:  # strategy IV: yield faster (along n only)
+        if "IV" in p.ts_strategies and contact.max_pressure_pa > p.pressure_limit_pa:  # IV: yield faster along n
             m_n, b_n = m_d * p.guard_scale, b_d * p.guard_scale
         force = contact.force_n * n  # strategy III: the force the person applies, along n
         jt = np.vstack([n, b]) @ jc  # task Jacobian [n b]^T Jc

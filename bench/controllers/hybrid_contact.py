@@ -1,0 +1,105 @@
+"""`hybrid` in Wang and Li's own contact tasks: hybrid impedance control of the tool on the skin.
+
+Task frame at the contact point: n, the normal into the skin, force-controlled (S = 0) toward the desired
+force F_d: M_d x_n'' + B_d x_n' = F_d - F_c (eq. 7 with (I - S) F_d, Anderson and Spong's form: at rest
+F_c = F_d); t, along the path, position-controlled (S = 1) about the moving reference x_d:
+M_d e_t'' + B_d e_t' + K_d e_t = F_e,t (eq. 6, F_e,t the tangential force the F/T sensor measures: the arm
+is compliant to friction). Eqs. 5 and 8 give the task acceleration; J_t = [n t]^T Jc (damped inverse) maps it
+to joint accelerations; eq. 9's computed-torque loop gives tau = M q'' + C q' + g - Jc^T F_e, F_e the
+sensed force of the skin on the tool.
+
+Tactile-sensing strategies (Table I), each switchable as in the paper's with/without-TS experiment:
+- I contact detection: before the pad detects contact the tool approaches along n at a set slow speed (a
+  velocity servo, no force law); on detection the force law takes over. Without I the force law runs from
+  the start on the F/T reading alone, and the tool hits the skin at the speed the force error drives it to.
+- II contact point and normal from the pressed cells' centroid on the arc-like pad; without II the contact
+  is taken on the tool's approach axis and the normal is the task's nominal one.
+- III the contact force from pressures x cell area (the paper's "contact area from the number of cells");
+  without III the F/T sensor's normal force.
+- IV large-pressure guard: while any cell exceeds the limit, the desired force is scaled down (the force
+  is capped).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from bench.controllers.base import Dynamics, Observation
+from bench.sensors.pad import normal_from_pad, pad_grid
+from bench.sensors.taxels import DEFAULT_TAXEL_PROFILE, read_contact
+
+
+class ContactLaw:
+    """The contact-task law of `hybrid`, state and all, for one episode."""
+
+    def __init__(self, robot, params, rate_hz: float):
+        self.robot = robot
+        self.tool = robot.tool
+        self.params = params
+        self.rate_hz = rate_hz
+        self.strategies = frozenset(params.ts_strategies)
+        self.grid = pad_grid(self.tool.pad)
+        self.profile = DEFAULT_TAXEL_PROFILE
+        self._contact = None
+        self._jt_previous: np.ndarray | None = None
+        self.extras: dict[str, float] = {}
+
+    def step(self, observation: Observation) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(joint torques, estimated external joint torque, desired joint positions) for one period."""
+        p = self.params
+        q, qd, dyn, ref = observation.q_rad, observation.qdot_rad_s, observation.dynamics, observation.task
+        if observation.taxel_frame_new:
+            self._contact = read_contact(self.grid, observation.taxel_frame_v, self.profile)
+        contact = self._contact
+        touching = bool(contact is not None and contact.detected)
+        point, n = self._contact_frame(dyn, ref, contact if touching and "II" in self.strategies else None)
+        t_dir = ref.path_direction - (ref.path_direction @ n) * n
+        t_dir /= np.linalg.norm(t_dir)
+        jc = dyn.point_jacobian(point)
+        jt = np.vstack([n, t_dir]) @ jc
+        v = jt @ qd
+        force_world = dyn.link_rotation @ observation.ft_wrench[:3]
+        f_normal = float(-(force_world @ n))  # the skin pushes back against n
+        if "III" in self.strategies and touching:
+            f_normal = contact.force_n
+        f_tangential = float(force_world @ t_dir)
+        guard = "IV" in self.strategies and touching and contact.max_pressure_pa > p.pressure_limit_pa
+        f_desired = ref.force_n * (p.guard_scale if guard else 1.0)
+        m_d, b_d = p.contact_inertia_kg, p.contact_damping_ns_m
+        if "I" in self.strategies and not touching:
+            a_n = b_d / m_d * (p.approach_speed_m_s - v[0])  # strategy I: approach until the pad feels contact
+            f_normal_used = 0.0
+        else:
+            a_n = (f_desired - f_normal - b_d * v[0]) / m_d  # eq. 7 with (I - S) F_d
+            f_normal_used = f_normal
+        e_t = float((point - ref.point_m) @ t_dir)
+        ed_t = float(v[1] - ref.velocity_m_s @ t_dir)
+        a_t = (f_tangential - b_d * ed_t - p.contact_stiffness_n_m * e_t) / m_d  # eq. 6 about x_d (x_d'' ~ 0)
+        jt_dot = (jt - self._jt_previous) * self.rate_hz if self._jt_previous is not None else np.zeros_like(jt)
+        self._jt_previous = jt
+        lam2 = p.singularity_damping_m**2
+        qdd = jt.T @ np.linalg.solve(jt @ jt.T + lam2 * np.eye(2), np.array([a_n, a_t]) - jt_dot @ qd)
+        f_env = -f_normal_used * n + f_tangential * t_dir  # the sensed force of the skin on the tool
+        tau_est = jc.T @ f_env
+        tau = dyn.mass_matrix @ qdd + dyn.bias_nm - tau_est  # eq. 9
+        self.extras = {
+            "ts_contact": float(touching),
+            "ts_pressed_cells": float(contact.n_pressed if contact else 0),
+            "ts_voltage_sum_v": float(contact.voltage_sum_v if contact else 0.0),
+            "ts_force_n": float(contact.force_n if contact else 0.0),
+            "ts_guard": float(guard),
+        }
+        q_desired = q + np.linalg.lstsq(jc[[0, 2]], ref.point_m[[0, 2]] - point[[0, 2]], rcond=None)[0]
+        return tau, tau_est, q_desired
+
+    def _contact_frame(self, dyn: Dynamics, ref, contact) -> tuple[np.ndarray, np.ndarray]:
+        """(contact point, normal into the skin), world frame: from the pad (II) or nominal."""
+        rotation = dyn.link_rotation
+        centre = dyn.link_origin_m + rotation @ np.asarray(self.tool.tip_centre_m, dtype=float)
+        if contact is not None:
+            n = rotation @ normal_from_pad(self.tool, contact.centroid_u_m, self.grid)
+        else:
+            n = ref.normal_into_skin
+            axis = rotation @ np.asarray(self.tool.approach_axis, dtype=float)
+            return centre + self.tool.tip_radius_m * axis, n
+        return centre + self.tool.tip_radius_m * n, n

@@ -1,0 +1,49 @@
+"""A 6-axis force/torque sensor between the last joint and the tool (Wang and Li 2010, II: a SCHUNK sensor).
+
+It reads PyBullet's reaction wrench of the fixed joint that carries the tool, in the sensor (tool) frame,
+as the wrench the environment applies to the tool: -reaction - the tool's weight. The weight is
+compensated from the known tool mass and the sensor's orientation, as a tared sensor's software does. It
+still sees the tool's inertia when the tool accelerates (small: 0.1 kg). White noise per axis, from the
+run's own generator. It does not see pushes on the links: only what acts on the tool.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydantic import Field
+
+from bench.constants import GRAVITY_M_S2
+from bench.strict import StrictModel
+
+
+class FTProfile(StrictModel):
+    """Noise and rate of the simulated F/T sensor."""
+
+    force_noise_std_n: float = Field(
+        0.05, ge=0, description="per force axis, 1 sigma: ASSUMPTION (order of a 50 N-range sensor's resolution)"
+    )
+    torque_noise_std_nm: float = Field(0.002, ge=0, description="per torque axis, 1 sigma: ASSUMPTION")
+
+
+DEFAULT_FT_PROFILE = FTProfile()
+
+
+class FTSensor:
+    """Turns the joint reaction into the measured contact wrench (tool frame), with noise."""
+
+    def __init__(self, profile: FTProfile, tool_mass_kg: float, rng: np.random.Generator):
+        self.profile = profile
+        self.tool_mass_kg = tool_mass_kg
+        self._rng = rng
+        self._std = np.array([profile.force_noise_std_n] * 3 + [profile.torque_noise_std_nm] * 3)
+
+    def true_wrench(self, reaction: tuple[float, ...], tool_rotation: np.ndarray) -> np.ndarray:
+        """(6,) wrench of the environment on the tool in the tool frame, without noise."""
+        weight_tool_frame = tool_rotation.T @ np.array([0.0, 0.0, -self.tool_mass_kg * GRAVITY_M_S2])
+        wrench = -np.asarray(reaction, dtype=float)
+        wrench[:3] -= weight_tool_frame
+        return wrench
+
+    def read(self, reaction: tuple[float, ...], tool_rotation: np.ndarray) -> np.ndarray:
+        """(6,) measured wrench: the true wrench plus white noise."""
+        return self.true_wrench(reaction, tool_rotation) + self._std * self._rng.standard_normal(6)

@@ -1,0 +1,217 @@
+"""Wang and Li's contact tasks: the two-link robot, the skin body, F/T sensor, pad, TS strategies, metrics."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from bench.contact_metrics import contact_metrics
+from bench.contact_task import ContactTask
+from bench.robot import load_robot
+from bench.runner import run_episode
+from bench.scenario import load_scenario
+from bench.sensors.pad import contact_radius_m, pad_grid, pad_patch
+from bench.sensors.taxels import DEFAULT_TAXEL_PROFILE, TaxelArray, read_contact
+from bench.skin_body import SKIN_PRESETS
+from bench.trace import Trace
+from bench.world import World
+from bench.yamlio import InputError
+
+ROBOT = load_robot("wangli2link")
+
+CONTACT = """\
+kind: contact
+duration: {duration}
+skin: {skin}
+task:
+  desired_force_n: {force}
+  path_length_m: {path}
+  path_start_s: 1.5
+  path_duration_s: 1.0
+controllers:
+  hybrid: {overrides}
+"""
+
+
+def run_contact(write_scenario, *, skin="soft", force=5.0, path=0.0, duration=2.5, **overrides):
+    text = CONTACT.format(duration=duration, skin=skin, force=force, path=path, overrides=overrides or "{}")
+    text = text.replace("'", "")
+    result = run_episode(load_scenario(write_scenario(text)), "hybrid")
+    assert result.status == "ok", result.error
+    return result.trace
+
+
+def settled(trace, after_s: float = 1.5):
+    return trace.t >= after_s
+
+
+def test_the_robot_matches_wang_and_li():
+    assert ROBOT.joints == ("joint1", "joint2") and ROBOT.tool.pad.rows * ROBOT.tool.pad.cols == 84
+    with World(ROBOT, torque_control=True) as world:
+        masses = [world.physics._client.getDynamicsInfo(world.physics._body, i)[0] for i in range(3)]
+        assert masses == pytest.approx([1.8, 0.8, 0.10])  # m1, m2 (VI-A), tool (assumed)
+        q = np.array([0.0, 0.0])
+        world.physics.reset_joints(q)
+        ((tip, _),) = world.physics.link_poses([world.physics.link_index("tool")])
+        assert tip == pytest.approx((0.38 + 0.81, 0.0, 1.0), abs=1e-6)  # a1 + a2 along +x at q = 0
+
+
+def test_free_space_tracking_with_the_computed_torque_loop():
+    """Eq. 9 with the model's own terms tracks a joint trajectory closely (no contact, gravity on)."""
+    rate, substeps = 200.0, 5
+    kp, kd = (2 * math.pi * 5) ** 2, 2 * (2 * math.pi * 5)
+    with World(ROBOT, torque_control=True) as world:
+        q0 = np.array(ROBOT.initial_q)
+        errors = []
+        for k in range(400):
+            t = k / rate
+            wave = np.array([0.3, -0.4]) * math.sin(math.pi * t)
+            q_d, qd_d = q0 + wave, np.array([0.3, -0.4]) * math.pi * math.cos(math.pi * t)
+            qdd_d = -(math.pi**2) * wave
+            state = world.joint_states()
+            dyn = world.dynamics(state.q_rad, state.qdot_rad_s)
+            qdd = qdd_d + kp * (q_d - state.q_rad) + kd * (qd_d - state.qdot_rad_s)
+            world.command_torques(dyn.mass_matrix @ qdd + dyn.bias_nm)
+            world.advance([], k * substeps, substeps)
+            errors.append(np.abs(q_d - state.q_rad))
+    assert np.max(errors[20:]) < np.deg2rad(0.5)
+
+
+def test_skin_presets_are_eq1_and_soft_is_softer():
+    soft, hard = SKIN_PRESETS["soft"], SKIN_PRESETS["hard"]
+    assert (soft.mass_kg, hard.mass_kg) == (0.1, 0.3)  # Wang and Li VI-C
+    assert soft.stiffness_n_m < hard.stiffness_n_m and soft.damping_ns_m < hard.damping_ns_m
+
+
+@pytest.mark.parametrize("skin", ["soft", "hard"])
+def test_held_force_indents_the_skin_by_f_over_k_and_the_ft_sensor_reads_it(write_scenario, skin):
+    trace = run_contact(write_scenario, skin=skin, ts_strategies=["I", "II"])
+    late = settled(trace)
+    force = trace["fn_true_n"][late]
+    np.testing.assert_allclose(force, 5.0, atol=0.1)  # F/T-based force control holds the desired force
+    np.testing.assert_allclose(trace["skin_indent_m"][late], force / SKIN_PRESETS[skin].stiffness_n_m, rtol=0.02)
+    noise = trace["fn_ft_n"][late] - force
+    assert abs(np.mean(noise)) < 0.02 and 0.02 < np.std(noise) < 0.1  # the F/T sensor: unbiased, 0.05 N noise
+
+
+def test_softer_skin_larger_patch_lower_pressure(write_scenario):
+    soft = run_contact(write_scenario, skin="soft", ts_strategies=[])
+    hard = run_contact(write_scenario, skin="hard", ts_strategies=[])
+    late = settled(soft)
+    assert np.mean(soft["patch_radius_m"][late]) > 1.2 * np.mean(hard["patch_radius_m"][late])
+    assert np.mean(soft["pad_pressed_cells"][late]) > np.mean(hard["pad_pressed_cells"][late])
+    assert np.mean(soft["patch_pressure_pa"][late]) < np.mean(hard["patch_pressure_pa"][late])
+
+
+def test_pad_force_from_area_times_pressure_matches_the_applied_force():
+    """A patch well inside the pad: pressures x cell area give back the normal force within 5%."""
+    grid = pad_grid(ROBOT.tool.pad)
+    tip = np.asarray(ROBOT.tool.tip_centre_m) + ROBOT.tool.tip_radius_m * np.asarray(ROBOT.tool.approach_axis)
+    for force_n, indentation_m in [(2.0, 0.0015), (5.0, 0.0025), (8.0, 0.003)]:
+        patch = pad_patch(ROBOT.tool, tip, force_n, indentation_m, grid)
+        assert patch.radius_m == pytest.approx(contact_radius_m(0.03, indentation_m))
+        assert patch.radius_m < grid.sheet.width_m / 2  # inside the pad's 6 rows
+        array = TaxelArray(grid, DEFAULT_TAXEL_PROFILE, np.random.default_rng(1))
+        frame, _ = array.read(0.0, [patch])
+        assert read_contact(grid, frame, DEFAULT_TAXEL_PROFILE).force_n == pytest.approx(force_n, rel=0.05)
+
+
+def test_strategy_one_approaches_slowly_before_contact(write_scenario):
+    with_i = run_contact(write_scenario, ts_strategies=["I"])
+    without = run_contact(write_scenario, ts_strategies=[])
+    speed_at_touch = []
+    for trace in (with_i, without):
+        touch = int(np.flatnonzero(trace["fn_true_n"] > 0.1)[0])
+        before = trace["tip_z"][touch - 6 : touch - 1]  # the 25 ms before the touch
+        speed_at_touch.append(abs(before[0] - before[-1]) / 4 * 200.0)
+        assert trace["fd_n"][touch] == 5.0
+    assert speed_at_touch[0] == pytest.approx(0.01, rel=0.2)  # the approach speed
+    assert speed_at_touch[1] > 3 * speed_at_touch[0]  # driven by the force error alone
+
+
+def test_strategy_two_corrects_the_contact_point_on_the_path(write_scenario):
+    with_ii = run_contact(write_scenario, ts_strategies=["I", "II"], path=0.08, duration=3.0)
+    without = run_contact(write_scenario, ts_strategies=["I"], path=0.08, duration=3.0)
+    end = with_ii.t > 2.6
+    assert np.max(np.abs(with_ii["path_error_m"][end])) < 0.001
+    assert np.mean(np.abs(without["path_error_m"][end])) > 2 * np.mean(np.abs(with_ii["path_error_m"][end]))
+
+
+def test_strategy_three_takes_the_force_from_the_pad(write_scenario):
+    """III feeds back pressures x cell area: the pad under-reads a patch wider than its 6 rows, so the skin
+    gets more than the desired force; the F/T-based loop holds it exactly."""
+    with_iii = run_contact(write_scenario, ts_strategies=["I", "III"])
+    without = run_contact(write_scenario, ts_strategies=["I"])
+    late = settled(with_iii)
+    assert np.mean(with_iii["fn_true_n"][late]) > np.mean(without["fn_true_n"][late]) + 0.1
+    assert np.all(with_iii["ts_force_n"][late] < with_iii["fn_true_n"][late])  # the pad under-reads
+    np.testing.assert_allclose(without["fn_true_n"][late], 5.0, atol=0.1)
+
+
+def test_strategy_four_caps_the_force_under_high_pressure(write_scenario):
+    capped = run_contact(write_scenario, ts_strategies=["I", "IV"], pressure_limit_pa=4000.0)
+    free = run_contact(write_scenario, ts_strategies=["I"], pressure_limit_pa=4000.0)
+    assert np.max(capped["ts_guard"]) == 1.0 and np.max(free["ts_guard"]) == 0.0
+    assert np.max(capped["fn_true_n"]) < 0.8 * np.max(free["fn_true_n"])
+
+
+def test_push_controllers_skip_contact_tasks_and_hybrid_skips_wangli_pushes(write_scenario):
+    contact = load_scenario(write_scenario(CONTACT.format(duration=1, skin="hard", force=5, path=0, overrides="{}")))
+    for name in ("position", "admittance", "skin"):
+        result = run_episode(contact, name)
+        assert result.status == "skipped" and "contact" in result.error
+    push = write_scenario("robot: wangli2link\nduration: 1\npushes: []\n", name="push.yaml")
+    assert run_episode(load_scenario(push), "hybrid").status == "skipped"
+
+
+@pytest.mark.parametrize(
+    ("line", "field"),
+    [
+        ("skin: rubber", "skin"),
+        ("task: {desired_force_n: -1}", "task.desired_force_n"),
+        ("task: {path_length_m: 0.08, path_duration_s: 9}", "<document>"),
+        ("task: {approach_gap: 0.01}", "task.approach_gap"),
+        ("robot: jaco2dof", "robot"),
+    ],
+)
+def test_bad_contact_scenarios_name_the_field(write_scenario, line, field):
+    path = write_scenario(f"kind: contact\nduration: 5\n{line}\n")
+    with pytest.raises(InputError) as info:
+        load_scenario(path)
+    text = str(info.value)
+    assert f"{path}:" in text and field in text
+
+
+def hand_trace(fn: np.ndarray, fd: np.ndarray, path_error: np.ndarray, rate: float = 100.0) -> Trace:
+    t = np.arange(len(fn)) / rate
+    return Trace({"t": t, "fn_true_n": fn, "fd_n": fd, "path_error_m": path_error})
+
+
+def test_contact_metrics_on_a_hand_built_trace():
+    task = ContactTask(desired_force_n=5.0, path_length_m=0.08, path_start_s=2.0, path_duration_s=1.0)
+    n = 400  # 4 s at 100 Hz
+    fn = np.zeros(n)
+    fn[50:] = 5.0  # contact at 0.5 s
+    fn[50:60] = 7.0  # a 2 N overshoot for 0.1 s, then in the band from 0.6 s
+    path_error = np.zeros(n)
+    path_error[200:] = 0.002  # 2 mm along the path from its start
+    m = contact_metrics(hand_trace(fn, np.full(n, 5.0), path_error), task, 4.0)
+    assert m["contact_onset_s"] == pytest.approx(0.5)
+    assert m["first_contact_overshoot_n"] == pytest.approx(2.0)
+    assert m["settling_time_s"] == pytest.approx(0.1)
+    assert m["force_rmse_n"] == pytest.approx(math.sqrt(10 * 4.0 / 350))
+    assert m["path_error_m"] == pytest.approx(0.002)
+    assert m["peak_force_n"] == 7.0
+
+
+def test_contact_metrics_without_contact_or_settling():
+    task = ContactTask(desired_force_n=[[0.0, 5.0], [1.0, 5.0], [2.0, 10.0]], path_length_m=0.0)
+    n = 300
+    none = contact_metrics(hand_trace(np.zeros(n), np.full(n, 5.0), np.zeros(n)), task, 3.0)
+    assert none["contact_onset_s"] is None and none["force_rmse_n"] is None and none["settling_time_s"] is None
+    fn = np.full(n, 5.0)
+    fn[:98:2] = 6.0  # oscillates out of the 0.5 N band until 20 ms before the desired force starts changing at 1 s
+    m = contact_metrics(hand_trace(fn, np.full(n, 5.0), np.zeros(n)), task, 3.0)
+    assert m["settling_time_s"] is None and m["contact_onset_s"] == 0.0
