@@ -1,0 +1,265 @@
+"""build_report: results directories -> report.html + report.md, from the results files alone.
+
+One pass over the scenarios: each scenario's traces are read once, drawn, and the samples the pooled
+figures need (torque-estimate errors) kept; so the cost grows linearly with the number of runs.
+"""
+
+from __future__ import annotations
+
+import re
+from collections import Counter
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from bench.atomic import write_text_atomic
+from bench.reporting.contact import contact_figure
+from bench.reporting.document import Block, Bullets, Document, Image, Section, Text
+from bench.reporting.figures import Curve, confusion_figure, error_histogram_figure, location_figure, scenario_figure
+from bench.reporting.html import render_html
+from bench.reporting.load import Results, Run, load_results, load_trace
+from bench.reporting.markdown import render_markdown
+from bench.reporting.samples import estimate_errors
+from bench.reporting.skin import load_model, skin_figure, skin_models
+from bench.reporting.stats import confusion_sum
+from bench.reporting.style import controller_colours, png_bytes
+from bench.reporting.tables import (
+    contact_table,
+    push_label,
+    scenario_table,
+    skin_model_table,
+    status_table,
+    summary_table,
+)
+
+REPORT_HTML = "report.html"
+REPORT_MD = "report.md"
+
+
+def build_report(results_paths: Sequence[Path], out_dir: Path) -> tuple[Path, Path]:
+    """Read the results directories, write report.html and report.md into out_dir; returns their paths.
+    Raises ResultsError (naming the file) if a summary.json is missing or malformed."""
+    doc = build_document(load_results(results_paths))
+    html_path, md_path = out_dir / REPORT_HTML, out_dir / REPORT_MD
+    write_text_atomic(html_path, render_html(doc))
+    write_text_atomic(md_path, render_markdown(doc))
+    return html_path, md_path
+
+
+def _registry_order() -> list[str]:
+    from bench import controllers
+
+    return controllers.names()
+
+
+def _anchor(prefix: str, name: str) -> str:
+    return f"{prefix}-{re.sub(r'[^A-Za-z0-9_-]+', '-', name)}"
+
+
+def _why_not_drawn(run: Run, trace_problem: str | None) -> str:
+    """'skin: SKIPPED (reason)', 'admittance: ok; trace file missing: ...'."""
+    text = f"{run.controller}: {'ok' if run.ok else run.status.upper()}"
+    if run.error:
+        text += f" ({run.error})"
+    return text + (f"; {trace_problem}" if trace_problem else "")
+
+
+class _Builder:
+    """Accumulates the document's sections and the pooled data while walking the scenarios."""
+
+    def __init__(self, results: Results):
+        self.results = results
+        self.controllers = results.controllers(_registry_order())
+        self.colours = controller_colours(self.controllers, _registry_order())
+        self.errors: dict[str, list[np.ndarray]] = {c: [] for c in self.controllers}
+        self.notes: list[str] = list(results.notes)
+
+    def scenario_section(self, scenario: str, runs: list[Run]) -> Section:
+        """The stacked figure (lowest seed), the per-push table and what could not be drawn."""
+        kind = runs[0].kind
+        shown_seed = min(run.seed for run in runs)
+        seeds = sorted({run.seed for run in runs})
+        curves: list[Curve] = []
+        missing: list[str] = []
+        for run in sorted(runs, key=lambda r: self.controllers.index(r.controller)):
+            if not run.ok and run.seed != shown_seed:
+                continue
+            trace, why = load_trace(run) if run.trace_path is not None else (None, None)
+            if trace is None:
+                if run.seed == shown_seed:
+                    missing.append(_why_not_drawn(run, why))
+                if why is not None and run.trace_path is not None:
+                    self.notes.append(f"{scenario} / {run.controller} / seed {run.seed}: {why}")
+                continue
+            if run.ok and kind == "push":
+                errors = estimate_errors(trace, run.pushes)
+                if errors is not None and len(errors):
+                    self.errors[run.controller].append(errors)
+            if run.seed == shown_seed:
+                curves.append(Curve(run, trace))
+        group = runs[0].group
+        blocks: list[Block] = []
+        seed_text = f"seed {shown_seed}" + (f" (of seeds {', '.join(map(str, seeds))})" if len(seeds) > 1 else "")
+        title = f"{scenario} ({group}), {seed_text}"
+        template = next((r for r in runs if r.pushes), runs[0])
+        if curves:
+            if kind == "contact":
+                fig = contact_figure(title, curves, self.colours)
+            else:
+                fig = scenario_figure(title, template.pushes, curves, self.colours)
+            if fig is not None:
+                blocks.append(Image(png_bytes(fig), f"{scenario}: {kind} figure", self._caption(template, kind)))
+        if missing:
+            blocks.append(Text(f"Not drawn (seed {shown_seed}): " + "; ".join(missing), warning=True))
+        if kind == "push":
+            blocks.append(scenario_table(runs, [c for c in self.controllers if any(r.controller == c for r in runs)]))
+        return Section(f"{scenario} ({group})", _anchor("scenario", scenario), blocks, level=3)
+
+    @staticmethod
+    def _caption(template: Run, kind: str) -> str:
+        if kind == "contact":
+            return "Desired (dashed) against measured normal force; pressed taxels and summed taxel voltage."
+        if not template.pushes:
+            return "No push (idle): any motion is false motion."
+        pushes = "; ".join(
+            f"#{p['index']}: {push_label(p)}, {p['start']:g}-{p['start'] + p['duration']:g} s" for p in template.pushes
+        )
+        return (
+            f"Pushes (shaded): {pushes}. Dotted verticals: onsets; triangles: each controller's response "
+            "(on the force curve at the force it responded to); a cross ends a run that did not finish."
+        )
+
+    def pooled_sections(self) -> list[Section]:
+        runs = [r for r in self.results.runs if r.kind == "push"]
+        sections = [Section("Summary", "summary", [summary_table(runs, self._present(runs))])]
+        table = status_table(self.results.runs)
+        if table is not None:
+            sections.append(Section("Runs not ok", "not-ok", [table]))
+        fig = location_figure(runs, self._present(runs), self.colours)
+        if fig is not None:
+            sections.append(
+                Section(
+                    "Deadband and delay against push location",
+                    "location",
+                    [
+                        Image(
+                            png_bytes(fig),
+                            "deadband force and delay against push location",
+                            "Every push of the ok runs: median over seeds, bars the range over seeds (Pugach et al. "
+                            "Fig. 10's question: does the response need more force near the joint?)",
+                        )
+                    ],
+                )
+            )
+        confusions = {
+            c: m for c in self.controllers if (m := confusion_sum(r for r in runs if r.controller == c and r.ok))
+        }
+        if confusions:
+            no_estimate = [c for c in self._present(runs) if c not in confusions]
+            blocks: list[Block] = [
+                Image(
+                    png_bytes(confusion_figure(confusions)),
+                    "estimate direction confusion matrices",
+                    "Samples from each push's onset to its end where |tau_true| >= 0.2 N m (near-ties left out), "
+                    "4-class direction of tau_est against tau_true, summed over the ok runs (Pugach et al. Fig. 9b).",
+                )
+            ]
+            if no_estimate:
+                blocks.append(Text(f"No torque estimate: {', '.join(no_estimate)}."))
+            sections.append(Section("Estimate direction confusion", "confusion", blocks))
+        errors = {c: np.concatenate(e) for c, e in self.errors.items() if e}
+        if errors:
+            sections.append(
+                Section(
+                    "Torque-estimate error",
+                    "torque-error",
+                    [
+                        Image(
+                            png_bytes(error_histogram_figure(errors, self.colours)),
+                            "torque-estimate error histograms",
+                            "tau_est - tau_true over the same samples as the confusion matrices, both joints pooled "
+                            "(Pugach et al. Fig. 9a).",
+                        )
+                    ],
+                )
+            )
+        return sections
+
+    def skin_section(self) -> Section | None:
+        models = skin_models(self.results.runs)
+        if not models:
+            return None
+        blocks: list[Block] = [skin_model_table({path: meta for path, (_, meta) in models.items()})]
+        for path, (run, meta) in models.items():
+            model, why = load_model(path, run)
+            if why is not None:
+                blocks.append(Text(f"{path}: {why}; figures from the recorded metadata only."))
+            blocks.append(Image(png_bytes(skin_figure(path, meta, model)), f"skin model {path}"))
+        return Section("Skin learning", "skin", blocks)
+
+    def _present(self, runs: Sequence[Run]) -> list[str]:
+        present = {r.controller for r in runs}
+        return [c for c in self.controllers if c in present]
+
+
+def build_document(results: Results) -> Document:
+    """The report's content: figures first (per scenario), then tables and pooled figures."""
+    builder = _Builder(results)
+    by_scenario: dict[str, list[Run]] = {}
+    for run in results.runs:
+        by_scenario.setdefault(run.scenario, []).append(run)
+    push_sections, contact_sections = [], []
+    for scenario, runs in by_scenario.items():
+        section = builder.scenario_section(scenario, runs)
+        (contact_sections if runs[0].kind == "contact" else push_sections).append(section)
+    sections: list[Section] = []
+    if push_sections:
+        sections.append(Section("Scenarios", "scenarios", [Text("Per scenario, every controller on one time axis.")]))
+        sections += push_sections
+    sections += builder.pooled_sections() if push_sections else []
+    skin = builder.skin_section()
+    if skin is not None:
+        sections.append(skin)
+    contact_runs = [r for r in results.runs if r.kind == "contact"]
+    if contact_runs:
+        present = builder._present(contact_runs)
+        sections.append(Section("Contact tasks", "contact", [contact_table(contact_runs, present)]))
+        sections += contact_sections
+        if not push_sections:
+            table = status_table(results.runs)
+            if table is not None:
+                sections.append(Section("Runs not ok", "not-ok", [table]))
+    if builder.notes:
+        sections.append(Section("Notes", "notes", [Bullets(tuple(builder.notes))]))
+    return Document("touchbench report", _intro(results), sections)
+
+
+def _plural(n: int, word: str, plural: str | None = None) -> str:
+    return f"{n} {word if n == 1 else plural or word + 's'}"
+
+
+def _intro(results: Results) -> list[Block]:
+    counts = Counter(run.status for run in results.runs)
+    status_text = ", ".join(f"{n} {status}" for status, n in counts.most_common()) or "none"
+    n_sources = len(results.sources)
+    blocks: list[Block] = [
+        Text(
+            f"{_plural(len(results.runs), 'run')} ({status_text}) of {_plural(len(results.scenarios), 'scenario')}, "
+            f"from {_plural(n_sources, 'results directory', 'results directories')}. "
+            "Built from the results files only (nothing was re-simulated)."
+        )
+    ]
+    bad = {status: n for status, n in counts.items() if status != "ok"}
+    if bad:
+        listed = ", ".join(f"{n} {s}" for s, n in bad.items())
+        verb = "is" if sum(bad.values()) == 1 else "are"
+        blocks.append(Text(f"{_plural(sum(bad.values()), 'run')} {verb} not ok ({listed}): see 'Runs not ok'.", True))
+    items = []
+    for source, header in zip(results.sources, results.headers, strict=True):
+        items.append(
+            f"{source}: created {header.get('created', '?')}, touchbench {header.get('touchbench_version', '?')}, "
+            f"pybullet {header.get('pybullet_version', '?')}"
+        )
+    blocks.append(Bullets(tuple(items)))
+    return blocks
