@@ -231,8 +231,20 @@ def test_centroid_on_a_flat_pad_is_the_linear_mean():
     assert contact.force_n == pytest.approx(3.0, rel=0.05)
 
 
-def test_noise_alone_presses_no_cell_over_200_frames(grid):
+def test_with_the_firmware_threshold_an_unloaded_array_reads_zero(grid):
     array = TaxelArray(grid, PROFILE, np.random.default_rng(7))
+    assert PROFILE.suppress_below_threshold
+    fingertip = Patch.of_push(SHEET, 0.3, 90.0, 1.0, 0.01)
+    for k in range(20):
+        frame, _ = array.read(k / PROFILE.frame_rate_hz, [] if k % 2 else [fingertip])
+        if k % 2:
+            assert not frame.any()
+        else:  # the loaded cells that read above the threshold, nothing in between
+            assert frame.any() and np.all((frame == 0) | (frame > PROFILE.press_threshold_v))
+
+
+def test_noise_alone_presses_no_cell_over_200_frames(grid):
+    array = TaxelArray(grid, PROFILE.model_copy(update={"suppress_below_threshold": False}), np.random.default_rng(7))
     peak = 0.0
     for k in range(200):
         frame, new = array.read(k / PROFILE.frame_rate_hz, [])

@@ -64,6 +64,12 @@ class TaxelProfile(StrictModel):
         description="a cell counts as pressed above this: ASSUMPTION, 10 noise sigmas, so noise alone never presses a "
         "cell (P ~ 1e-23 per cell and frame) while a 1 N fingertip (3.2 kPa, ~0.13 V) is well above it",
     )
+    suppress_below_threshold: bool = Field(
+        True,
+        description="the controller reports cells at or below press_threshold_v as 0 (ASSUMPTION: a firmware noise "
+        "threshold, as tactile controllers offer). An unloaded cell's noise crosses the threshold with P ~ 1e-23, so "
+        "only loaded cells need their noise drawn. False: every cell's noise is in the frame",
+    )
 
     @model_validator(mode="after")
     def _threshold_within_span(self) -> TaxelProfile:
@@ -189,7 +195,7 @@ class TaxelArray:
         self._rng = rng
         self._period_s = 1.0 / profile.frame_rate_hz
         self._next_frame_t = 0.0
-        self.frame_v = self._digitise(np.zeros(grid.n_cells))
+        self.frame_v = self._frame(np.zeros(grid.n_cells))
         self.frame_index = -1
 
     def read(self, t: float, patches: list[Patch]) -> tuple[np.ndarray, bool]:
@@ -198,12 +204,23 @@ class TaxelArray:
             return self.frame_v, False
         self._next_frame_t += self._period_s
         self.frame_index += 1
-        pressures = self.grid.pressures(patches)
-        volts = np.zeros_like(pressures)
-        loaded = np.flatnonzero(pressures)  # most cells carry no load: the curve gives 0 there
-        volts[loaded] = pressure_to_voltage(pressures[loaded], self.profile)
-        self.frame_v = self._digitise(volts)
+        self.frame_v = self._frame(self.grid.pressures(patches))
         return self.frame_v, True
+
+    def _frame(self, pressures: np.ndarray) -> np.ndarray:
+        """One frame of volts from the cells' pressures: curve, noise, ADC (and the firmware threshold)."""
+        loaded = np.flatnonzero(pressures)  # most cells carry no load: the curve gives 0 there
+        volts = pressure_to_voltage(pressures[loaded], self.profile)
+        if not self.profile.suppress_below_threshold:
+            frame = np.zeros_like(pressures)
+            frame[loaded] = volts
+            return self._digitise(frame)
+        frame = np.zeros_like(pressures)  # unloaded cells read 0 (their noise stays below the threshold)
+        if loaded.size:
+            digitised = self._digitise(volts)
+            digitised[digitised <= self.profile.press_threshold_v] = 0.0
+            frame[loaded] = digitised
+        return frame
 
     def pressed(self, frame_v: np.ndarray) -> np.ndarray:
         """Bool mask of the pressed cells: volts above the profile's threshold."""
