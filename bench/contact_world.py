@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from bench.constants import GRAVITY_M_S2
 from bench.controllers.base import Dynamics
 from bench.robot import RobotDescriptor
 from bench.skin_body import SKIN_HALF_EXTENTS_M, SkinBody, skin_force_n
@@ -66,6 +67,7 @@ class ContactWorld(World):
         self.skin_body = self.physics.add_slider_body(base, half.tolist(), skin.mass_kg, skin.lateral_friction)
         self.physics.set_tool_friction(self.tool_link, skin.lateral_friction)
         self.path_start_m = np.array([lowest[0], 0.0, self.surface_z_m])
+        self._stepped = False
 
     def tool_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """(origin, rotation) of the tool frame (the F/T sensor's frame) in the world."""
@@ -76,7 +78,13 @@ class ContactWorld(World):
         return self.dynamics(q_rad, qdot_rad_s, self.tool_link)
 
     def ft_reaction(self) -> tuple[float, ...]:
-        return self.physics.reaction_wrench(self._ft_joint)
+        """The F/T joint's reaction wrench; before the first step (PyBullet reports zeros then), the static
+        reaction to the tool's weight alone, as the resting arm would have."""
+        if self._stepped:
+            return self.physics.reaction_wrench(self._ft_joint)
+        _, rotation = self.tool_pose()
+        weight = rotation.T @ np.array([0.0, 0.0, -self.robot.tool.mass_kg * GRAVITY_M_S2])
+        return (*(-weight).tolist(), 0.0, 0.0, 0.0)
 
     def contact_truth(self, tool_origin: np.ndarray, tool_rotation: np.ndarray) -> ContactTruth:
         points = self.physics.contacts_with(self.skin_body, self.tool_link)
@@ -94,6 +102,7 @@ class ContactWorld(World):
         """n_steps physics steps: the skin's spring-damper force and the arm's torques before each."""
         physics, body, skin = self.physics, self.skin_body, self.skin
         torques = self._torques
+        self._stepped = True
         for _ in range(n_steps):
             position, velocity = physics.slider_state(body)
             physics.set_slider_force(body, skin_force_n(skin, position, velocity))
