@@ -61,3 +61,37 @@ def test_fast_forward_model(benchmark, case):
         inside |= np.linalg.norm(mesh.element_centers - np.array(centre), axis=1) <= radius
     elements = np.flatnonzero(inside)
     benchmark(solver.delta_v, elements, np.full(elements.size, 5.0))
+
+
+def _saturated_three_40mm():
+    """The issue's worst case through the skin's touch model: three 40 mm contacts at saturation."""
+    from bench.sensors.contact import CoverageModel
+    from bench.sensors.eit_forward import FastSolver, build_mesh
+    from bench.sensors.eit_skin import DEFAULT_SKIN_PROFILE
+
+    mesh = build_mesh()
+    coverage = CoverageModel(mesh.nodes, mesh.elements)
+    rise = np.zeros(len(mesh.elements))
+    for centre in [(0.06, 0.07), (0.16, 0.18), (0.26, 0.07)]:
+        elements, fractions = coverage.fractions(centre, 0.040)
+        rise[elements] += fractions * (DEFAULT_SKIN_PROFILE.max_conductivity_ratio - 1.0)
+    elements = np.flatnonzero(rise)
+    return FastSolver(mesh), elements, 1.0 + rise[elements]
+
+
+@pytest.mark.parametrize("path", ["fast-warm", "fast-cold", "exact"])
+def test_forward_frame_saturated(benchmark, path):
+    """One frame's forward model, three saturated 40 mm contacts: the fast path with its per-element-set data
+    kept (consecutive frames of a push) or rebuilt every call, and the exact update as the same-run baseline."""
+    solver, elements, conductivity = _saturated_three_40mm()
+    if path == "exact":
+        benchmark(solver.delta_v_exact, elements, conductivity)
+    elif path == "fast-cold":
+
+        def cold():
+            solver.clear_support_cache()
+            return solver.delta_v(elements, conductivity)
+
+        benchmark(cold)
+    else:
+        benchmark(solver.delta_v, elements, conductivity)

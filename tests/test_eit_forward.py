@@ -1,5 +1,6 @@
-"""EIT skin forward model: protocol layout, mesh validity and determinism, exactness of the fast update against
-pyEIT's own FEM, why a linearisation would not do, per-call cost, and the on-disk cache."""
+"""EIT skin forward model: protocol layout, mesh validity and determinism, exactness of the Woodbury update and
+the 1% accuracy of the fast path against pyEIT's own FEM, why a linearisation would not do, determinism of the
+fast path (cache-independent), and the on-disk cache. Speed is measured in benchmarks/test_speed.py."""
 
 from __future__ import annotations
 
@@ -9,6 +10,9 @@ import numpy as np
 import pytest
 
 from bench.sensors import eit_forward as ef
+from bench.sensors.contact import CoverageModel
+from bench.sensors.eit_skin import DEFAULT_SKIN_PROFILE, EITSkin, conductivity_ratio
+from bench.skin_training import TOUCH_THRESHOLD_NOISE_FLOORS
 
 SHEET_AREA = ef.SHEET_LENGTH_M * ef.SHEET_WIDTH_M
 PERIMETER = 2 * (ef.SHEET_LENGTH_M + ef.SHEET_WIDTH_M)
@@ -172,7 +176,7 @@ def _random_case(rng: np.random.Generator, mesh: ef.SkinMesh) -> tuple[np.ndarra
     return touched, ratio[touched] * ef.BASELINE_CONDUCTIVITY
 
 
-def test_fast_equals_full_on_random_contacts(mesh, full, fast, v_baseline):
+def test_exact_update_equals_full_on_random_contacts(mesh, full, fast, v_baseline):
     rng = np.random.default_rng(20160214)
     cases = [_random_case(rng, mesh) for _ in range(36)]
     # deliberate edge cases: the reference node's corner, an electrode, a whole-sheet change, one element
@@ -188,11 +192,11 @@ def test_fast_equals_full_on_random_contacts(mesh, full, fast, v_baseline):
         sigma = np.full(mesh.n_elements, ef.BASELINE_CONDUCTIVITY)
         sigma[idx] = cond
         dv_full = full.solve(sigma) - v_baseline
-        dv_fast = fast.delta_v(idx, cond)
+        dv_exact = fast.delta_v_exact(idx, cond)
         assert np.linalg.norm(dv_full) > 1e-6 * np.linalg.norm(v_baseline)  # a real signal
-        errors.append(rel_err(dv_fast, dv_full))
+        errors.append(rel_err(dv_exact, dv_full))
     # uniform 2x everywhere: V scales by 1/2 exactly
-    np.testing.assert_allclose(fast.delta_v(*cases[-2]), -0.5 * fast.v0, rtol=1e-8, atol=1e-10)
+    np.testing.assert_allclose(fast.delta_v_exact(*cases[-2]), -0.5 * fast.v0, rtol=1e-8, atol=1e-10)
     assert max(errors) <= 1e-6, max(errors)
 
 
@@ -227,12 +231,156 @@ def test_first_order_jacobian_is_not_enough(mesh, full, fast):
     idx = disc(mesh, [0.16, 0.125], 0.02)
     errs = {}
     for ratio in (1.05, 4.0, 10.0):
-        exact = fast.delta_v(idx, ratio)
+        exact = fast.delta_v_exact(idx, ratio)
         linear = -jac[:, idx].sum(axis=1) * (ratio - 1.0) * ef.BASELINE_CONDUCTIVITY
         errs[ratio] = rel_err(linear, exact)
     assert errs[1.05] < 0.05  # the Jacobian itself is right: good for a light touch ...
     assert errs[10.0] > 0.10  # ... but far off for a firm one (it is ~4x, >100% already at 4x)
     assert errs[4.0] > 1.0
+
+
+# ---------------------------------------------------------------------------------------------------- fast path
+
+PROFILE = DEFAULT_SKIN_PROFILE
+VOLTS_PER_UNIT = PROFILE.current_a * PROFILE.sheet_resistance_ohm  # as SkinModel scales FEM potentials
+LIGHT_PA = 20.0  # below the lightest detectable pressure even for the largest contact (checked below)
+SATURATED_PA = 100.0 * PROFILE.half_saturation_pa  # 99% of the conductivity rise
+
+
+@pytest.fixture(scope="module")
+def coverage(mesh) -> CoverageModel:
+    return CoverageModel(mesh.nodes, mesh.elements)
+
+
+def touch(coverage: CoverageModel, mesh: ef.SkinMesh, contacts) -> tuple[np.ndarray, np.ndarray]:
+    """The skin's touch model (eit_skin.SkinModel): covered fraction x rise of each (centre, radius, pressure)."""
+    rise = np.zeros(mesh.n_elements)
+    for centre, radius_m, pressure_pa in contacts:
+        elements, fractions = coverage.fractions(centre, radius_m)
+        rise[elements] += fractions * (float(conductivity_ratio(pressure_pa, PROFILE)) - 1.0)
+    touched = np.flatnonzero(rise)
+    return touched, ef.BASELINE_CONDUCTIVITY * (1.0 + rise[touched])
+
+
+def random_contacts(rng: np.random.Generator) -> list[tuple[tuple[float, float], float, float]]:
+    """1-3 discs anywhere on the sheet, radius 5-40 mm, pressure log-uniform from below detectable to saturated."""
+    return [
+        (
+            tuple(rng.uniform([0.0, 0.0], [ef.SHEET_LENGTH_M, ef.SHEET_WIDTH_M])),
+            float(rng.uniform(0.005, 0.040)),
+            float(np.exp(rng.uniform(np.log(LIGHT_PA), np.log(SATURATED_PA)))),
+        )
+        for _ in range(int(rng.integers(1, 4)))
+    ]
+
+
+WORST = [((0.06, 0.07), 0.04, SATURATED_PA), ((0.16, 0.18), 0.04, SATURATED_PA), ((0.26, 0.07), 0.04, SATURATED_PA)]
+
+
+def touched_nodes(mesh: ef.SkinMesh, elements: np.ndarray) -> int:
+    return int(np.unique(mesh.elements[elements]).size)
+
+
+def test_pressure_range_starts_below_detection(mesh, coverage, fast):
+    threshold_v = TOUCH_THRESHOLD_NOISE_FLOORS * EITSkin.noise_floor_for(PROFILE)
+    light = fast.delta_v(*touch(coverage, mesh, [((0.16, 0.125), 0.040, LIGHT_PA)])) * VOLTS_PER_UNIT
+    assert 0.0 < np.sqrt(np.mean(light**2)) < threshold_v  # the largest contact at LIGHT_PA: not detectable yet
+    ratio = float(conductivity_ratio(SATURATED_PA, PROFILE))
+    assert ratio > 1.0 + 0.99 * (PROFILE.max_conductivity_ratio - 1.0)  # SATURATED_PA is saturation
+
+
+def test_fast_path_within_one_percent_of_fem(mesh, coverage, full, fast, v_baseline):
+    rng = np.random.default_rng(20160415)
+    cases = [random_contacts(rng) for _ in range(45)]
+    cases += [
+        WORST,  # three 40 mm contacts at saturation
+        [((0.16, 0.125), 0.04, SATURATED_PA), ((0.19, 0.125), 0.04, SATURATED_PA), ((0.16, 0.15), 0.03, 3e5)],
+        [(tuple(mesh.nodes[5]), 0.04, SATURATED_PA)],  # over an electrode (a current source)
+        [(tuple(mesh.nodes[fast.ref_node]), 0.03, SATURATED_PA)],  # over pyEIT's reference node
+        [((0.0, 0.0), 0.04, 2e4), ((0.32, 0.25), 0.04, SATURATED_PA)],  # sheet corners
+    ]
+    errors, reduced = [], 0
+    for contacts in cases:
+        idx, cond = touch(coverage, mesh, contacts)
+        sigma = np.full(mesh.n_elements, ef.BASELINE_CONDUCTIVITY)
+        sigma[idx] = cond
+        dv_fem = full.solve(sigma) - v_baseline
+        errors.append(rel_err(fast.delta_v(idx, cond), dv_fem))
+        reduced += touched_nodes(mesh, idx) > fast.EXACT_MAX_NODES
+    # the random draw (radii, 1-3 contacts, overlaps up to 3 x 19x) on the old generator's harder ratios too
+    for _ in range(6):
+        idx, cond = _random_case(rng, mesh)
+        sigma = np.full(mesh.n_elements, ef.BASELINE_CONDUCTIVITY)
+        sigma[idx] = cond
+        errors.append(rel_err(fast.delta_v(idx, cond), full.solve(sigma) - v_baseline))
+    assert reduced >= 15  # most of the large touches take the fast (not the exact) path
+    assert max(errors) <= 0.01, (max(errors), float(np.median(errors)))
+
+
+def test_fast_path_is_approximate_and_one_sided(mesh, coverage, fast):
+    for contacts in (WORST, [((0.28, 0.03), 0.04, 3e4)], [((0.1, 0.1), 0.02, 1e6), ((0.13, 0.1), 0.03, 5e3)]):
+        idx, cond = touch(coverage, mesh, contacts)
+        assert touched_nodes(mesh, idx) > fast.EXACT_MAX_NODES
+        dv_fast, dv_exact = fast.delta_v(idx, cond), fast.delta_v_exact(idx, cond)
+        assert not np.array_equal(dv_fast, dv_exact)  # the fast path really ran ...
+        assert 1e-7 < rel_err(dv_fast, dv_exact) <= 0.01  # ... and is close
+        # a Galerkin solve of the SPD polarisation problem: 0 <= dV_fast <= dV_exact as (15 x 15) PSD matrices
+        q_fast = fast._reduced_pairs(fast._support(idx), cond - ef.BASELINE_CONDUCTIVITY)
+        q_exact = fast._exact_pairs(idx, cond)[:15, :15]
+        scale = np.abs(q_exact).max()
+        assert np.linalg.eigvalsh(0.5 * (q_fast + q_fast.T)).min() >= -1e-9 * scale
+        assert np.linalg.eigvalsh(0.5 * ((q_exact - q_fast) + (q_exact - q_fast).T)).min() >= -1e-9 * scale
+    # conductivities at or below the baseline take the exact path, bit for bit
+    lower = np.where(np.arange(idx.size) % 2 == 0, 0.5, cond)
+    np.testing.assert_array_equal(fast.delta_v(idx, lower), fast.delta_v_exact(idx, lower))
+
+
+def test_light_touch_clearly_above_noise(mesh, coverage, full, fast, v_baseline):
+    noise_v = EITSkin.noise_floor_for(PROFILE)
+    for centre in ((0.16, 0.125), (0.06, 0.19)):
+        radius_m = 0.04
+        pressure_pa = 2.0 / (np.pi * radius_m**2)  # a 2 N palm push
+        idx, cond = touch(coverage, mesh, [(centre, radius_m, pressure_pa)])
+        assert touched_nodes(mesh, idx) > fast.EXACT_MAX_NODES  # the fast path
+        dv = fast.delta_v(idx, cond)
+        assert np.sqrt(np.mean((dv * VOLTS_PER_UNIT) ** 2)) > 2.0 * noise_v
+        sigma = np.full(mesh.n_elements, ef.BASELINE_CONDUCTIVITY)
+        sigma[idx] = cond
+        assert rel_err(dv, full.solve(sigma) - v_baseline) <= 0.01
+
+
+def test_fast_path_deterministic_and_cache_independent(mesh, coverage, fast):
+    idx, cond = touch(coverage, mesh, WORST)
+    first = fast.delta_v(idx, cond)
+    np.testing.assert_array_equal(fast.delta_v(idx, cond), first)  # warm
+    others = [touch(coverage, mesh, [((0.02 * i, 0.1), 0.035, 1e5)]) for i in range(1, 12)]
+    for other in others:  # more element sets than the LRU cache keeps: the first one is evicted
+        fast.delta_v(*other)
+    np.testing.assert_array_equal(fast.delta_v(idx, cond), first)
+    fast.delta_v(idx, 0.5 * (cond + 1.0))  # same elements, other rises (another rim pattern may be built)
+    fast.clear_support_cache()
+    np.testing.assert_array_equal(fast.delta_v(idx, cond), first)  # cold
+    np.testing.assert_array_equal(ef.FastSolver(mesh).delta_v(idx, cond), first)  # another instance, from disk
+    assert not np.array_equal(fast.delta_v(idx, 0.5 * (cond + 1.0)), first)
+
+
+def test_sparse_kernels_match_scipy_public_api():
+    rng = np.random.default_rng(3)
+    n_row, n_col, n_vecs = 40, 25, 15
+    ptr = np.arange(0, 3 * n_row + 1, 3)
+    ind = rng.integers(0, n_col, 3 * n_row).astype(np.intp)
+    data = rng.standard_normal(3 * n_row)
+    dense = np.zeros((n_row, n_col))
+    np.add.at(dense, (np.repeat(np.arange(n_row), 3), ind), data)
+    x_col, x_row = rng.standard_normal((n_col, n_vecs)), rng.standard_normal((n_row, n_vecs))
+    for gather in {ef._gather, ef._gather_public}:
+        out = np.ones((n_row, n_vecs))
+        gather(n_row, n_col, n_vecs, ptr, ind, data, x_col, out)
+        np.testing.assert_allclose(out, 1.0 + dense @ x_col, rtol=1e-13, atol=1e-13)
+    for scatter in {ef._scatter, ef._scatter_public}:  # the same arrays read as a CSC matrix: the transpose
+        out = np.ones((n_col, n_vecs))
+        scatter(n_col, n_row, n_vecs, ptr, ind, data, x_row, out)
+        np.testing.assert_allclose(out, 1.0 + dense.T @ x_row, rtol=1e-13, atol=1e-13)
 
 
 # --------------------------------------------------------------------------------------------------------- cache

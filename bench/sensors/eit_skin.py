@@ -2,8 +2,9 @@
 
 Touch -> conductivity: each contact patch raises the conductivity of the elements it covers, weighted
 by the covered fraction of each element's area, by a saturating function of its pressure; several
-contacts superpose. Conductivity -> voltages: the exact fast forward model (bench.sensors.eit_forward)
-of pyEIT's FEM, 208 adjacent-drive adjacent-measurement values. Acquisition: frames at 40 Hz, white
+contacts superpose. Conductivity -> voltages: the fast forward model (bench.sensors.eit_forward, within
+1% of pyEIT's FEM, exact for small touches; `forward_model: exact` takes the exact update everywhere),
+208 adjacent-drive adjacent-measurement values. Acquisition: frames at 40 Hz, white
 measurement noise and a 12-bit ADC over a documented range, all from the run's own generator.
 """
 
@@ -12,6 +13,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+from typing import Literal
 
 import numpy as np
 from pydantic import Field
@@ -36,9 +38,18 @@ class SkinProfile(StrictModel):
         (0.0, 5.0), strict=False, description="ADC input span: 0-5 V, the no-touch frame spans 0.01-3.2 V (ASSUMPTION)"
     )
     noise_std_v: float = Field(2e-3, ge=0, description="analogue noise before the ADC, 1 sigma (ASSUMPTION)")
+    forward_model: Literal["fast", "exact"] = Field(
+        "fast", description="fast: reduced polarisation solve (<= 1% of the FEM); exact: Woodbury update (slow)"
+    )
 
     def fingerprint(self) -> str:
-        return hashlib.sha256(json.dumps(self.model_dump(), sort_keys=True).encode()).hexdigest()[:16]
+        """Digest of every parameter and of the forward method's version: frames (and so trained models) depend
+        on both, so a change of the fast method's FAST_METHOD retrains cached skin models."""
+        from bench.sensors.eit_forward import EXACT_METHOD, FAST_METHOD
+
+        method = FAST_METHOD if self.forward_model == "fast" else EXACT_METHOD
+        text = json.dumps({**self.model_dump(), "forward_method": method}, sort_keys=True)
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
 
     @property
     def adc_step_v(self) -> float:
@@ -84,11 +95,12 @@ class SkinModel:
         return touched, 1.0 + rise[touched]
 
     def delta_v(self, patches: list[Patch]) -> np.ndarray:
-        """Exact dV = V - V_no_touch in volts, (208,)."""
+        """dV = V - V_no_touch in volts, (208,), by the profile's forward model (fast or exact)."""
         elements, conductivity = self.conductivity_change(patches)
         if elements.size == 0:
             return np.zeros_like(self.v0_v)
-        return self.solver.delta_v(elements, conductivity) * self.volts_per_unit
+        solve = self.solver.delta_v if self.profile.forward_model == "fast" else self.solver.delta_v_exact
+        return solve(elements, conductivity) * self.volts_per_unit
 
 
 class EITSkin:
