@@ -125,7 +125,7 @@ def test_strategy_one_approaches_slowly_before_contact(write_scenario):
     for trace in (with_i, without):
         touch = int(np.flatnonzero(trace["fn_true_n"] > 0.1)[0])
         before = trace["tip_z"][touch - 6 : touch - 1]  # the 25 ms before the touch
-        speed_at_touch.append(abs(before[0] - before[-1]) / 4 * 200.0)
+        speed_at_touch.append(abs(before[0] - before[-1]) / 4 / (trace.t[1] - trace.t[0]))
         assert trace["fd_n"][touch] == 5.0
     assert speed_at_touch[0] == pytest.approx(0.01, rel=0.2)  # the approach speed
     assert speed_at_touch[1] > 3 * speed_at_touch[0]  # driven by the force error alone

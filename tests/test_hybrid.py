@@ -115,13 +115,14 @@ def test_strategy_one_no_contact_no_yield(write_scenario):
 
 
 def test_strategy_four_guard_yields_faster(write_scenario):
+    # 162 kPa: over the guard's 150 kPa, under the cells' 250 kPa saturation (so the sensed force is right)
     push = (
-        "{start: 0.5, duration: 1.0, peak: 30.0, profile: step, location: 0.30, contact_radius: 0.005, direction: left}"
+        "{start: 0.5, duration: 1.0, peak: 25.0, profile: step, location: 0.30, contact_radius: 0.007, direction: left}"
     )
     guarded = run_push(write_scenario, push)
     unguarded = run_push(write_scenario, push, pressure_limit_pa=1.0e9)
     assert np.max(guarded["ts_guard"]) == 1.0 and np.max(unguarded["ts_guard"]) == 0.0
-    assert guarded["q1"][-1] > 1.5 * unguarded["q1"][-1]
+    assert guarded["q1"][-1] > 1.8 * unguarded["q1"][-1]  # B_d halved: twice the speed F / B_d
 
 
 def test_no_spring_back_after_release(write_scenario):

@@ -19,13 +19,15 @@ pushes on the link I-III are its only source of contact point, normal and force,
 
 from __future__ import annotations
 
+import math
 from typing import Literal
 
 import numpy as np
+import scipy.linalg
 from pydantic import Field, field_validator
 
 from bench.controllers.base import Command, Controller, ControllerParams, Observation
-from bench.controllers.hybrid_contact import ContactLaw
+from bench.controllers.hybrid_contact import ContactLaw, solve_2x2
 from bench.pushes import direction_in_link_frame
 from bench.robot import RobotDescriptor
 from bench.sensors.eit_skin import sheet_of
@@ -70,7 +72,7 @@ class HybridController(Controller):
     observations = frozenset({"joint_state", "taxels", "dynamics"})
     scenario_kinds = frozenset({"push", "contact"})
     Params = HybridParams
-    rate_hz = 200.0  # twice the taxel frame rate; 1 kHz would cost 5x the Python per simulated second
+    rate_hz = 100.0  # the taxel frame rate: a frame per period (eqs. 6-7 discretised exactly: no faster rate needed)
     extra_channels = ("ts_contact", "ts_pressed_cells", "ts_voltage_sum_v", "ts_force_n", "ts_guard")
 
     def __init__(self, robot: RobotDescriptor, params: HybridParams | None = None, **kwargs):
@@ -81,9 +83,18 @@ class HybridController(Controller):
         p = self.params
         omega = 2.0 * np.pi * p.hold_frequency_hz
         self.kp, self.kd = omega**2, 2.0 * p.hold_damping_ratio * omega
+        # Eqs. 6-7 held over one period by their exact zero-order-hold solution (the task acceleration that
+        # takes the velocity to where the continuous target impedance would be after one period).
+        dt = 1.0 / self.rate_hz
+        self._decay_n = math.exp(-p.damping_ns_m / p.inertia_kg * dt)  # eq. 7; strategy IV scales M_d, B_d alike
+        a = np.array([[0.0, 1.0], [-p.stiffness_n_m / p.inertia_kg, -p.damping_ns_m / p.inertia_kg]])
+        self._phi_b = scipy.linalg.expm(a * dt)[1]  # eq. 6: e_b' after one period from (e_b, e_b')
         self._speed_limits = np.array([lim.velocity_rad_s for lim in robot.limits])
         self._lower = np.array([lim.lower_rad for lim in robot.limits])
         self._upper = np.array([lim.upper_rad for lim in robot.limits])
+        self._speed_list, self._lower_list, self._upper_list = (
+            a.tolist() for a in (self._speed_limits, self._lower, self._upper)
+        )
 
     @classmethod
     def observations_for(cls, scenario_kind: str) -> frozenset[str]:
@@ -175,12 +186,13 @@ class HybridController(Controller):
         """Safety, as the admittance law's clamping: a joint at its velocity limit is braked back to it,
         and a joint reaching a position limit is stopped there rather than driven into it (the joint-limit
         constraint would otherwise absorb what the task-space law asks of it, and the law wind up)."""
-        if (
-            np.all(np.abs(qd) <= self._speed_limits)
-            and np.all(q > self._lower + LIMIT_ZONE_RAD)
-            and np.all(q < self._upper - LIMIT_ZONE_RAD)
+        if all(
+            abs(v) <= vmax and lo + LIMIT_ZONE_RAD < x < hi - LIMIT_ZONE_RAD
+            for x, v, vmax, lo, hi in zip(
+                q.tolist(), qd.tolist(), self._speed_list, self._lower_list, self._upper_list, strict=True
+            )
         ):
-            return qdd  # the usual case: nowhere near a limit
+            return qdd  # the usual case: nowhere near a limit (plain floats: this runs every period)
         over = np.abs(qd) > self._speed_limits
         deadbeat = (np.sign(qd) * self._speed_limits - qd) * self.rate_hz  # back to the limit in one period
         qdd = np.where(over, np.minimum(qdd * np.sign(qd), deadbeat * np.sign(qd)) * np.sign(qd), qdd)
@@ -194,26 +206,23 @@ class HybridController(Controller):
         if not self._in_contact:
             self._in_contact, self._e_b = True, 0.0
             self._jt_previous = None
-        m_d, b_d = p.inertia_kg, p.damping_ns_m
-        m_n, b_n = m_d, b_d
+        b_n = p.damping_ns_m
         if "IV" in p.ts_strategies and contact.max_pressure_pa > p.pressure_limit_pa:  # IV: yield faster along n
-            m_n, b_n = m_d * p.guard_scale, b_d * p.guard_scale
+            b_n *= p.guard_scale  # and M_d alike: the decay B_d / M_d is unchanged, the final speed F / B_d rises
         force = contact.force_n * n  # strategy III: the force the person applies, along n
-        jt = np.vstack([n, b]) @ jc  # task Jacobian [n b]^T Jc
+        jt = np.array([n, b]) @ jc  # task Jacobian [n b]^T Jc
         v = jt @ qd
         # e_b integrates the velocity along the current b: the task frame turns with the link, and a fixed
         # anchor would read the yield along n (a long chord) as an error along b once the link has turned.
         self._e_b += float(v[1]) / self.rate_hz
         e_b = self._e_b
-        a = np.array(
-            [
-                (contact.force_n - b_n * v[0]) / m_n,  # eq. 7: force-controlled subspace n, F_d = 0
-                (-b_d * v[1] - p.stiffness_n_m * e_b) / m_d,  # eq. 6: position-controlled subspace b, F_e,b = 0
-            ]
-        )
+        v_final = contact.force_n / b_n  # eq. 7 (F_d = 0): the speed it settles to along n
+        target_n = v_final + (float(v[0]) - v_final) * self._decay_n
+        target_b = self._phi_b[0] * e_b + self._phi_b[1] * float(v[1])  # eq. 6 with F_e,b = 0
+        a = (np.array([target_n, target_b]) - v) * self.rate_hz
         # J_t' q' by a backward difference of J_t over the control period (zero at the contact's start)
         jt_dot = (jt - self._jt_previous) * self.rate_hz if self._jt_previous is not None else np.zeros_like(jt)
         self._jt_previous = jt
         lam2 = p.singularity_damping_m**2
-        qdd = jt.T @ np.linalg.solve(jt @ jt.T + lam2 * np.eye(2), a - jt_dot @ qd)  # damped inverse
+        qdd = jt.T @ solve_2x2(jt @ jt.T + lam2 * np.eye(2), a - jt_dot @ qd)  # damped inverse
         return qdd, jc.T @ force  # joint accelerations of eqs. 5-8, and Jc^T F_e

@@ -78,7 +78,7 @@ class ContactLaw:
         jt_dot = (jt - self._jt_previous) * self.rate_hz if self._jt_previous is not None else np.zeros_like(jt)
         self._jt_previous = jt
         lam2 = p.singularity_damping_m**2
-        qdd = jt.T @ np.linalg.solve(jt @ jt.T + lam2 * np.eye(2), np.array([a_n, a_t]) - jt_dot @ qd)
+        qdd = jt.T @ solve_2x2(jt @ jt.T + lam2 * np.eye(2), np.array([a_n, a_t]) - jt_dot @ qd)
         f_env = -f_normal_used * n + f_tangential * t_dir  # the sensed force of the skin on the tool
         tau_est = jc.T @ f_env
         tau = dyn.mass_matrix @ qdd + dyn.bias_nm - tau_est  # eq. 9
@@ -103,3 +103,11 @@ class ContactLaw:
             axis = rotation @ np.asarray(self.tool.approach_axis, dtype=float)
             return centre + self.tool.tip_radius_m * axis, n
         return centre + self.tool.tip_radius_m * n, n
+
+
+def solve_2x2(m: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """x with m x = y for a 2 x 2 m, by Cramer's rule (np.linalg.solve costs ~20 us of overhead here)."""
+    (a, b), (c, d) = m.tolist()
+    y0, y1 = y.tolist()
+    det = a * d - b * c
+    return np.array([(d * y0 - b * y1) / det, (a * y1 - c * y0) / det])

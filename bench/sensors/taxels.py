@@ -32,6 +32,7 @@ The model:
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import json
 import math
@@ -44,6 +45,7 @@ from bench.sensors.contact import Patch, SheetGeometry
 from bench.strict import StrictModel
 
 SATURATION_SHARPNESS = 3.0  # tanh(3) = 0.995: the curve reaches 99.5% of full scale at saturation_pa (ASSUMPTION)
+COVERAGE_CACHE_SIZE = 4096  # discs whose cell coverage is kept (a run's pushes need a few; a training session more)
 _FLOOR_TOLERANCE = 1e-9  # 6 * 3.4 mm / 3.4 mm is 5.999... in floating point: count it as 6 cells
 
 
@@ -114,6 +116,7 @@ class TaxelGrid:
     subsamples: int = 8  # points per cell side for the covered fraction; 1 = the cell centre only
     wraps: bool = True  # v is closed (a sheet round the link, seam at v = 0 = width); False: a flat pad
     centres: np.ndarray = field(init=False, repr=False, compare=False)
+    _coverage_cache: dict = field(init=False, repr=False, compare=False, default_factory=dict)
 
     def __post_init__(self) -> None:
         if not self.pitch_m > 0 or self.subsamples < 1:
@@ -160,16 +163,52 @@ class TaxelGrid:
         """One cell's area: pitch^2 (pitch x around pitch on a wrapping sheet)."""
         return self.pitch_u_m * self.pitch_v_m
 
+    @functools.cached_property
+    def centroid_basis(self) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """Per cell: u, and v (a flat pad) or sin and cos of the angle around (a wrapping sheet), for centroids."""
+        u, v = self.centres[:, 0].copy(), self.centres[:, 1]
+        if not self.wraps:
+            return u, v.copy(), None
+        angle = v * (2.0 * math.pi / self.sheet.width_m)
+        return u, np.sin(angle), np.cos(angle)
+
     def pressures(self, patches: list[Patch]) -> np.ndarray:
         """(n_cells,) Pa: each cell's mean pressure over its area from the patches on it (seam-split patches
-        via Patch.images, overlapping patches add), 0 elsewhere; computed in a bounding-box window per patch."""
-        field_pa = np.zeros((self.n_u, self.n_v))
-        offsets = (np.arange(self.subsamples) + 0.5) / self.subsamples  # sample points within a cell, in pitches
-        pu, pv = self.pitch_u_m, self.pitch_v_m
-        for patch in patches:
-            if patch.pressure_pa <= 0.0 or patch.radius_m <= 0.0 or not patch.touches(self.sheet):
-                continue
-            r = patch.radius_m
+        via Patch.images, overlapping patches add), 0 elsewhere."""
+        field_pa = np.zeros(self.n_cells)
+        cells, pressures_pa = self.loaded_cells(patches)
+        field_pa[cells] = pressures_pa
+        return field_pa
+
+    def loaded_cells(self, patches: list[Patch]) -> tuple[np.ndarray, np.ndarray]:
+        """(indices of the cells under some patch, ascending; their pressures in Pa): pressures() sparse."""
+        parts = [
+            (cells, fractions * patch.pressure_pa)
+            for patch in patches
+            if patch.pressure_pa > 0.0
+            for cells, fractions in (self.coverage(patch),)
+        ]
+        if len(parts) == 1:
+            return parts[0]
+        field_pa = np.zeros(self.n_cells)
+        for cells, pressures_pa in parts:
+            field_pa[cells] += pressures_pa
+        cells = np.unique(np.concatenate([c for c, _ in parts])) if parts else np.zeros(0, dtype=np.intp)
+        return cells, field_pa[cells]
+
+    def coverage(self, patch: Patch) -> tuple[np.ndarray, np.ndarray]:
+        """(cell indices, covered fractions in (0, 1]) of a patch's disc, from subsamples x subsamples points
+        per cell in a bounding-box window per image. Cached by the disc (a push's patch keeps its place and
+        size while its force changes), so the pressure field costs one multiply per frame."""
+        key = (patch.u_m, patch.v_m, patch.radius_m)
+        cached = self._coverage_cache.get(key)
+        if cached is not None:
+            return cached
+        covered = np.zeros((self.n_u, self.n_v))
+        r = patch.radius_m
+        if r > 0.0 and patch.touches(self.sheet):
+            offsets = (np.arange(self.subsamples) + 0.5) / self.subsamples  # sample points in a cell, in pitches
+            pu, pv = self.pitch_u_m, self.pitch_v_m
             if self.wraps:
                 centres = dataclasses.replace(patch, v_m=patch.v_m % self.sheet.width_m).images(self.sheet)
             else:
@@ -182,8 +221,13 @@ class TaxelGrid:
                 du = ((np.arange(iu0, iu1)[:, None] + offsets) * pu - cu) ** 2  # (window u, subsamples)
                 dv = ((np.arange(iv0, iv1)[:, None] + offsets) * pv - cv) ** 2  # (window v, subsamples)
                 inside = du[:, None, :, None] + dv[None, :, None, :] <= r * r
-                field_pa[iu0:iu1, iv0:iv1] += inside.mean(axis=(2, 3)) * patch.pressure_pa
-        return field_pa.ravel()
+                covered[iu0:iu1, iv0:iv1] += inside.mean(axis=(2, 3))
+        cells = np.flatnonzero(covered)
+        result = (cells, covered.ravel()[cells])
+        if len(self._coverage_cache) >= COVERAGE_CACHE_SIZE:
+            self._coverage_cache.clear()
+        self._coverage_cache[key] = result
+        return result
 
 
 class TaxelArray:
@@ -195,7 +239,7 @@ class TaxelArray:
         self._rng = rng
         self._period_s = 1.0 / profile.frame_rate_hz
         self._next_frame_t = 0.0
-        self.frame_v = self._frame(np.zeros(grid.n_cells))
+        self.frame_v = self._frame(np.zeros(0, dtype=np.intp), np.zeros(0))
         self.frame_index = -1
 
     def read(self, t: float, patches: list[Patch]) -> tuple[np.ndarray, bool]:
@@ -204,18 +248,16 @@ class TaxelArray:
             return self.frame_v, False
         self._next_frame_t += self._period_s
         self.frame_index += 1
-        self.frame_v = self._frame(self.grid.pressures(patches))
+        self.frame_v = self._frame(*self.grid.loaded_cells(patches))
         return self.frame_v, True
 
-    def _frame(self, pressures: np.ndarray) -> np.ndarray:
-        """One frame of volts from the cells' pressures: curve, noise, ADC (and the firmware threshold)."""
-        loaded = np.flatnonzero(pressures)  # most cells carry no load: the curve gives 0 there
-        volts = pressure_to_voltage(pressures[loaded], self.profile)
+    def _frame(self, loaded: np.ndarray, pressures_pa: np.ndarray) -> np.ndarray:
+        """One frame of volts from the loaded cells' pressures: curve, noise, ADC (and the firmware threshold)."""
+        volts = pressure_to_voltage(pressures_pa, self.profile)  # unloaded cells: the curve gives 0
+        frame = np.zeros(self.grid.n_cells)
         if not self.profile.suppress_below_threshold:
-            frame = np.zeros_like(pressures)
             frame[loaded] = volts
             return self._digitise(frame)
-        frame = np.zeros_like(pressures)  # unloaded cells read 0 (their noise stays below the threshold)
         if loaded.size:
             digitised = self._digitise(volts)
             digitised[digitised <= self.profile.press_threshold_v] = 0.0
@@ -261,15 +303,14 @@ def read_contact(grid: TaxelGrid, frame_v: np.ndarray, profile: TaxelProfile) ->
     volts = frame_v[pressed]
     p = voltage_to_pressure(volts, profile)
     total = float(p.sum())
-    uv = grid.centres[pressed]
-    centroid_u = float(p @ uv[:, 0]) / total
+    u, v_or_sin, cos = grid.centroid_basis
+    centroid_u = float(p @ u[pressed]) / total
     if grid.wraps:
         width = grid.sheet.width_m
-        angle = uv[:, 1] * (2.0 * math.pi / width)
-        mean_angle = math.atan2(float(p @ np.sin(angle)), float(p @ np.cos(angle)))
+        mean_angle = math.atan2(float(p @ v_or_sin[pressed]), float(p @ cos[pressed]))
         centroid_v = (mean_angle % (2.0 * math.pi)) * width / (2.0 * math.pi)
     else:
-        centroid_v = float(p @ uv[:, 1]) / total
+        centroid_v = float(p @ v_or_sin[pressed]) / total
     return TaxelContact(
         detected=True,
         n_pressed=int(pressed.size),
