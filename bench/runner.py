@@ -187,6 +187,13 @@ class _PushForce:
         j = step - self.first_step
         return self.forces[j] if 0 <= j < len(self.forces) else 0.0
 
+    def window(self, first_step: int, n_steps: int) -> list[float]:
+        """The forces of steps first_step .. first_step + n_steps - 1 (0 outside the push)."""
+        j = first_step - self.first_step
+        if j >= 0 and j + n_steps <= len(self.forces):
+            return self.forces[j : j + n_steps]
+        return [self.at(step) for step in range(first_step, first_step + n_steps)]
+
 
 class _EpisodeLoop:
     """State of one episode; `run` advances it sample by sample so a failure keeps the trace so far."""

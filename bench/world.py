@@ -156,18 +156,21 @@ class World:
 
     def advance(self, pushes: list, first_step: int, n_steps: int) -> None:
         """Run n_steps physics steps from physics step index first_step, applying every acting push
-        (`(contact, push)` with `push.at(step)` its force in N), and in torque mode the torques, before each."""
+        (`(contact, push)` with `push.window(first_step, n_steps)` its forces in N over these steps), and in
+        torque mode the torques, before each."""
         step_simulation = self.physics.step
         apply_force = self.physics.apply_link_force
         set_torques = self.physics.set_torques if self.torque_control else None
+        torques = self._torques
         link = self.link
-        for step in range(first_step, first_step + n_steps):
-            for contact, push in pushes:
-                force_n = push.at(step)
+        acting = [(*c.direction_list, c.point_from_com, p.window(first_step, n_steps)) for c, p in pushes]
+        for i in range(n_steps):
+            for dx, dy, dz, point, forces in acting:
+                force_n = forces[i]
                 if force_n != 0.0:
-                    apply_force(link, [force_n * d for d in contact.direction_list], contact.point_from_com)
+                    apply_force(link, [force_n * dx, force_n * dy, force_n * dz], point)
             if set_torques is not None:
-                set_torques(self._torques)
+                set_torques(torques)
             step_simulation()
 
 
