@@ -102,6 +102,12 @@ def ratio_report(results: dict) -> tuple[str, bool]:
     for name, median in medians.items():
         if name == BASELINE:
             continue
+        info = next((b.get("extra_info", {}) for b in results["benchmarks"] if b["name"] == name), {})
+        if "ratio" in info and "bound" in info:  # a speed-up measured inside the benchmark (higher is better)
+            verdict = "PASS" if info["ratio"] >= info["bound"] else "FAIL"
+            ok = ok and verdict == "PASS"
+            lines.append(f"{name}: speed-up {info['ratio']:.2f}x (bound >= {info['bound']:g}) {verdict}")
+            continue
         if not name.startswith(PERIOD_TEST):
             lines.append(f"{name}: {median * 1e6:.1f} us (absolute, not a ratio)")
             continue

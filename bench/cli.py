@@ -1,7 +1,7 @@
 """The `touchbench` command: thin argument parsing over the library (run, validate, list, schema).
 
 Exit codes: 0 every run ok or skipped; 1 some run failed, diverged or crashed (results still written);
-2 invalid input or usage (nothing run).
+2 invalid input or usage (nothing run); 130 interrupted (finished runs are kept: `--resume` completes them).
 """
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ from bench.sensors.torque import TORQUE_PROFILES
 from bench.yamlio import InputError
 
 EXIT_OK, EXIT_RUN_FAILED, EXIT_INVALID = 0, 1, 2
+EXIT_INTERRUPTED = 130
 BAD_STATUSES = {"failed", "diverged", "crashed"}
 
 
@@ -37,9 +38,19 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("paths", nargs="+", type=Path, help="scenario files or directories")
     run.add_argument("--controllers", help=f"comma-separated names (default: {','.join(controllers.default_names())})")
     run.add_argument("--out", type=Path, help="results directory (default: results/<UTC time>)")
-    run.add_argument("--seed", type=int, help="override every scenario's seed")
+    seeds = run.add_mutually_exclusive_group()
+    seeds.add_argument("--seed", type=int, help="override every scenario's seed")
+    seeds.add_argument("--seeds", metavar="SEEDS", help="repeat every run over seeds: A:B (A to B-1), or A,B,C")
     run.add_argument("--gui", action="store_true", help="watch in PyBullet's window (slow; one at a time)")
     run.add_argument("--skin-model", type=Path, help="a trained skin model for `skin` (default: the cached default)")
+    _add_execution_arguments(run)
+
+    sweep = sub.add_parser("sweep", help="expand a sweep file's grid, run it, write the table and figures")
+    sweep.add_argument("file", type=Path, help="a sweep file (*.sweep.yml or *.sweep.yaml)")
+    sweep.add_argument("--controllers", help="comma-separated names (default: the sweep's, else every default one)")
+    sweep.add_argument("--out", type=Path, help="results directory (default: results/<sweep>-<UTC time>)")
+    sweep.add_argument("--skin-model", type=Path, help="a trained skin model for `skin` (default: the cached default)")
+    _add_execution_arguments(sweep)
 
     train = sub.add_parser("train-skin", help="the skin's learning stage: record a touch session, fit SOM + LMS")
     train.add_argument("--touches", type=int, default=2000, help="touches in the session (default 2000)")
@@ -95,57 +106,212 @@ def _controller_names(arg: str | None) -> list[str]:
     return names
 
 
-def cmd_run(args: argparse.Namespace) -> int:
-    from bench.report import comparison_table, contact_table
-    from bench.results import ResultsWriter
-    from bench.runner import run_episode
+def _add_execution_arguments(parser: argparse.ArgumentParser) -> None:
+    """Where runs execute (one executor for run and sweep) and --resume."""
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, metavar="N", help="local worker processes (default: one per core)")
+    where.add_argument("--serial", action="store_true", help="run in this process, one after another (no isolation)")
+    where.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on an existing Dask distributed cluster")
+    where.add_argument("--dask-local", type=int, metavar="N", help="run on an embedded Dask LocalCluster of N workers")
+    parser.add_argument(
+        "--resume", action="store_true", help="skip runs already complete in --out (same scenario, controller, code)"
+    )
 
-    if args.seed is not None and args.seed < 0:
-        print("touchbench: --seed must be >= 0", file=sys.stderr)
-        return EXIT_INVALID
-    names = _controller_names(args.controllers)
-    options = {}
-    if args.skin_model is not None:
-        if not args.skin_model.is_file():
-            print(f"touchbench: --skin-model: {args.skin_model}: no such file", file=sys.stderr)
+
+class _UsageError(Exception):
+    pass
+
+
+def _parse_seeds(text: str) -> list[int]:
+    """`0:10` (0 to 9), `3`, `0,4,7`, or a mix (`0:3,10`); each seed >= 0, none twice."""
+    seeds: list[int] = []
+    for part in text.split(","):
+        try:
+            if ":" in part:
+                low, high = (int(x) for x in part.split(":"))
+                if high <= low:
+                    raise _UsageError(f"--seeds: empty range {part!r} (A:B runs A to B-1)")
+                seeds += range(low, high)
+            else:
+                seeds.append(int(part))
+        except ValueError:
+            raise _UsageError(f"--seeds: {part!r} is not A:B or an integer") from None
+    if any(seed < 0 for seed in seeds) or len(set(seeds)) != len(seeds):
+        raise _UsageError("--seeds: seeds must be >= 0 and each given once")
+    return seeds
+
+
+def _options(args: argparse.Namespace) -> dict[str, dict[str, str]]:
+    if args.skin_model is None:
+        return {}
+    if not args.skin_model.is_file():
+        raise _UsageError(f"--skin-model: {args.skin_model}: no such file")
+    return {"skin": {"model_path": str(args.skin_model.resolve())}}
+
+
+def _executor(args: argparse.Namespace):
+    from bench.executor import make_executor
+
+    if getattr(args, "gui", False) and (args.workers is not None or args.scheduler or args.dask_local is not None):
+        raise _UsageError("--gui runs in this process, one run at a time: drop --workers/--scheduler/--dask-local")
+    for flag in ("workers", "dask_local"):
+        if getattr(args, flag) is not None and getattr(args, flag) < 1:
+            raise _UsageError(f"--{flag.replace('_', '-')} must be at least 1")
+    if args.resume and args.out is None:
+        raise _UsageError("--resume needs --out DIR (the results directory to complete)")
+    serial = args.serial or getattr(args, "gui", False)
+    return make_executor(serial=serial, workers=args.workers, scheduler=args.scheduler, dask_local=args.dask_local)
+
+
+def _execute(args: argparse.Namespace, executor, jobs: list, scenarios: list[LoadedScenario], out: Path):
+    """Prepare what runs share, run the jobs into out; the writer, or an exit code (2: no cluster, 130)."""
+    from bench.executor import prepare_shared, run_suite
+    from bench.results import ResultsWriter
+
+    writer = ResultsWriter(out, summary_interval_s=1.0)
+    progress = None
+    try:
+        prepare_shared(jobs, {s.name: s for s in scenarios})
+        try:
+            executor.start()
+        except (OSError, TimeoutError) as exc:
+            print(f"touchbench: {executor.description}: cannot start or connect: {exc}", file=sys.stderr)
             return EXIT_INVALID
-        options["skin"] = {"model_path": str(args.skin_model)}
-    scenarios = _load(args.paths)
-    out = args.out or Path("results") / dt.datetime.now(dt.timezone.utc).strftime("%Y%m%d-%H%M%S")
-    writer = ResultsWriter(out)
-    jobs = [(s, c) for s in scenarios for c in names]
-    progress = _progress(len(jobs))
-    for scenario, name in jobs:
-        result = run_episode(scenario, name, seed=args.seed, gui=args.gui, options=options)
-        writer.add(result, scenario)
-        progress(f"{scenario.name} / {name}: {result.status}")
-    if any(r.get("kind", "push") == "push" for r in writer.runs):
-        print(comparison_table(writer.runs, names))
-    contact = contact_table(writer.runs)
-    if contact:
-        print("\ncontact tasks (Wang and Li 2010):\n" + contact)
-    bad = [r for r in writer.runs if r["status"] in BAD_STATUSES]
+        print(f"touchbench: {len(jobs)} run(s) on {executor.description}", file=sys.stderr)
+        progress = _progress(len(jobs))
+        with executor:
+            counts = run_suite(jobs, executor, writer, resume=args.resume, on_record=progress)
+    except KeyboardInterrupt:
+        if progress is not None:
+            progress.close()
+        print(
+            f"touchbench: interrupted: {len(writer.runs)} of {len(jobs)} runs finished and kept in {out}; "
+            f"`--resume --out {out}` completes the rest",
+            file=sys.stderr,
+        )
+        return EXIT_INTERRUPTED
+    progress.close()
+    if counts.resumed:
+        print(f"touchbench: --resume: {counts.resumed} run(s) already complete, {counts.done} run now", file=sys.stderr)
+    return writer
+
+
+def _report_bad(runs: list[dict], out: Path) -> int:
+    bad = [r for r in runs if r["status"] in BAD_STATUSES]
     for run in bad:
         print(f"touchbench: {run['scenario']} / {run['controller']}: {run['status']}: {run['error']}", file=sys.stderr)
     print(f"results: {out}", file=sys.stderr)
     return EXIT_RUN_FAILED if bad else EXIT_OK
 
 
-def _progress(total: int):
+def cmd_run(args: argparse.Namespace) -> int:
+    from bench.executor import make_jobs
+    from bench.report import comparison_table, contact_table
+
+    if args.seed is not None and args.seed < 0:
+        print("touchbench: --seed must be >= 0", file=sys.stderr)
+        return EXIT_INVALID
+    try:
+        seeds: list[int | None] = [args.seed] if args.seeds is None else list(_parse_seeds(args.seeds))
+        options = _options(args)
+        executor = _executor(args)
+    except _UsageError as exc:
+        print(f"touchbench: {exc}", file=sys.stderr)
+        return EXIT_INVALID
+    names = _controller_names(args.controllers)
+    scenarios = _load(args.paths)
+    out = args.out or Path("results") / dt.datetime.now(dt.timezone.utc).strftime("%Y%m%d-%H%M%S")
+    jobs = make_jobs(scenarios, names, seeds=seeds, options=options, gui=args.gui)
+    writer = _execute(args, executor, jobs, scenarios, out)
+    if isinstance(writer, int):
+        return writer
+    runs = writer.runs
+    if len(seeds) > 1:  # one table row per scenario, seed and push
+        runs = [{**r, "scenario": f"{r['scenario']} seed{r['seed']}"} for r in runs]
+    if any(r.get("kind", "push") == "push" for r in runs):
+        print(comparison_table(runs, names))
+    contact = contact_table(runs)
+    if contact:
+        print("\ncontact tasks (Wang and Li 2010):\n" + contact)
+    return _report_bad(writer.runs, out)
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from bench.executor import make_jobs
+    from bench.results import write_table
+    from bench.sweep import (
+        condition_columns,
+        deadband_table,
+        load_sweep,
+        smallest_responding_force,
+        sweep_rows,
+        write_figures,
+    )
+
+    try:
+        options = _options(args)
+        executor = _executor(args)
+    except _UsageError as exc:
+        print(f"touchbench: {exc}", file=sys.stderr)
+        return EXIT_INVALID
+    try:
+        sweep = load_sweep(args.file)
+    except InputError as exc:
+        print(str(exc), file=sys.stderr)
+        print(f"touchbench: {len(exc.problems)} problem(s); nothing was run", file=sys.stderr)
+        return EXIT_INVALID
+    names = _controller_names(args.controllers) if args.controllers else list(sweep.controllers or ())
+    names = names or controllers.default_names()
+    stamp = dt.datetime.now(dt.timezone.utc).strftime("%Y%m%d-%H%M%S")
+    out = args.out or Path("results") / f"{sweep.name}-{stamp}"
+    scenarios = sweep.write_scenarios(out)
+    jobs = make_jobs(scenarios, names, options=options, texts=sweep.texts())
+    writer = _execute(args, executor, jobs, scenarios, out)
+    if isinstance(writer, int):
+        return writer
+    rows = sweep_rows(writer.runs, sweep)
+    write_table(rows, out / "table.csv", out / "table.jsonl")
+    figures = write_figures(rows, sweep, out / "figures")
+    ok_pushes = [r for r in rows if r["status"] == "ok" and r.get("peak") is not None]
+    if ok_pushes:
+        thresholds = smallest_responding_force(ok_pushes, condition_columns(sweep))
+        print(f"{sweep.name}: smallest tested force (N) that got a response, by location")
+        print(deadband_table(thresholds, max(r["peak"] for r in ok_pushes)))
+    print(f"table: {out / 'table.csv'} ({len(rows)} rows), {out / 'table.jsonl'}", file=sys.stderr)
+    for path in figures:
+        print(f"figure: {path}", file=sys.stderr)
+    return _report_bad(writer.runs, out)
+
+
+class _Progress:
+    """A progress bar on a terminal (stderr): runs done, failed and remaining; nothing otherwise."""
+
+    def __init__(self, total: int):
+        self.bar = None
+        if sys.stderr.isatty():
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, file=sys.stderr, unit="run", leave=False, dynamic_ncols=True)
+
+    def __call__(self, record: dict, counts) -> None:
+        if self.bar is None:
+            return
+        self.bar.set_postfix_str(
+            f"failed {counts.failed}, remaining {counts.remaining} | {record['scenario']} / {record['controller']}: "
+            f"{record['status']}",
+            refresh=False,
+        )
+        self.bar.update(counts.resumed + counts.done - self.bar.n)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
+
+
+def _progress(total: int) -> _Progress:
     """A progress bar on a terminal (stderr), none otherwise."""
-    if not sys.stderr.isatty():
-        return lambda message: None
-    from tqdm import tqdm
-
-    bar = tqdm(total=total, file=sys.stderr, unit="run", leave=False)
-
-    def update(message: str) -> None:
-        bar.set_postfix_str(message, refresh=False)
-        bar.update(1)
-        if bar.n >= total:
-            bar.close()
-
-    return update
+    return _Progress(total)
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
@@ -247,6 +413,7 @@ def cmd_report(args: argparse.Namespace) -> int:
 
 COMMANDS = {
     "run": cmd_run,
+    "sweep": cmd_sweep,
     "validate": cmd_validate,
     "list": cmd_list,
     "schema": cmd_schema,

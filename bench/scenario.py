@@ -281,7 +281,13 @@ def load_scenario(path: Path) -> LoadedScenario:
 
 
 def find_scenario_files(paths: list[Path]) -> tuple[list[Path], list[Problem]]:
-    """Scenario files named by paths (files, or directories searched recursively for *.yaml / *.yml)."""
+    """Scenario files named by paths (files, or directories searched recursively for *.yaml / *.yml).
+
+    Sweep files (*.sweep.yaml, *.sweep.yml: `touchbench sweep`) found in a directory are left out; one named
+    directly is a problem.
+    """
+    from bench.sweep import is_sweep_file
+
     files: list[Path] = []
     problems = []
     for path in paths:
@@ -292,10 +298,14 @@ def find_scenario_files(paths: list[Path]) -> tuple[list[Path], list[Problem]]:
             problems.append(Problem(str(path)[:200], 1, 1, "<path>", missing))
             continue
         if path.is_dir():
-            found = sorted(p for p in path.rglob("*") if p.suffix in {".yaml", ".yml"} and p.is_file())
+            found = sorted(
+                p for p in path.rglob("*") if p.suffix in {".yaml", ".yml"} and p.is_file() and not is_sweep_file(p)
+            )
             if not found:
                 problems.append(Problem(str(path), 1, 1, "<path>", "holds no scenario file (*.yaml, *.yml)"))
             files += found
+        elif is_sweep_file(path):
+            problems.append(Problem(str(path), 1, 1, "<path>", "is a sweep file: run it with `touchbench sweep`"))
         else:
             files.append(path)
     unique = list(dict.fromkeys(files))

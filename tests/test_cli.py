@@ -138,7 +138,8 @@ def test_a_crashing_run_is_recorded_with_its_trace_and_exit_1(tmp_path, monkeypa
 
     monkeypatch.setattr(AdmittanceController, "step", failing)
     out = tmp_path / "r"
-    code = main(["run", str(SCENARIOS / "directions" / "dir_tip_left.yaml"), "--out", str(out)])
+    # --serial: the patch lives in this process (spawned pool workers would not see it)
+    code = main(["run", str(SCENARIOS / "directions" / "dir_tip_left.yaml"), "--out", str(out), "--serial"])
     assert code == 1
     summary = json.loads((out / "summary.json").read_text())
     statuses = {r["controller"]: r for r in summary["runs"]}

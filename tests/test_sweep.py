@@ -1,0 +1,250 @@
+"""Sweep files: expansion, strict validation with positions, the table and figures, and --resume after an
+interrupted sweep."""
+
+from __future__ import annotations
+
+import csv
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from bench.cli import main
+from bench.results import RECORDS_DIR
+from bench.scenario import find_scenario_files, load_scenarios
+from bench.sensors.torque import TORQUE_PROFILES
+from bench.sweep import load_sweep, smallest_responding_force
+from bench.yamlio import InputError
+from tests.conftest import ROOT, SCENARIOS
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+BASE = """\
+duration: 2.0
+sensors: {torque: ideal}
+pushes:
+  - {start: 0.2, duration: 1.0, peak: 10, profile: step, location: 0.30, direction: left}
+  - {start: 1.3, duration: 0.5, peak: 5, location: 0.20, direction: up}
+"""
+
+
+def write(folder: Path, name: str, text: str) -> Path:
+    path = folder / name
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def problems_of(path: Path) -> list[str]:
+    with pytest.raises(InputError) as info:
+        load_sweep(path)
+    return [str(p) for p in info.value.problems]
+
+
+def test_expansion_applies_every_combination_and_names_each_run(tmp_path):
+    write(tmp_path, "base.yaml", BASE)
+    sweep = load_sweep(
+        write(
+            tmp_path,
+            "grid.sweep.yaml",
+            "base: base.yaml\ngrid:\n  pushes[*].location: [0.25, 0.4]\n"
+            "  sensors.torque.noise_std_nm: {start: 0.1, stop: 0.3, step: 0.1}\n  seed: [0, 7]\n",
+        )
+    )
+    assert sweep.name == "grid" and len(sweep.runs) == 2 * 3 * 2
+    assert [a.label for a in sweep.axes] == ["location", "noise_std_nm", "seed"]
+    assert [a.values for a in sweep.axes][1] == (0.1, 0.2, 0.3)
+    first, last = sweep.runs[0], sweep.runs[-1]
+    assert first.name == "grid__location-0.25__noise_std_nm-0.1__seed-0"
+    assert last.name == "grid__location-0.4__noise_std_nm-0.3__seed-7"
+    spec = last.scenario.spec
+    assert [p.location for p in spec.pushes] == [0.4, 0.4] and spec.seed == 7 and last.scenario.name == last.name
+    # a named profile becomes its own fields, with the grid's one changed: `ideal` stays ideal otherwise
+    assert last.scenario.torque_profile == TORQUE_PROFILES["ideal"].model_copy(update={"noise_std_nm": 0.3})
+    assert [p.peak for p in spec.pushes] == [10, 5]  # untouched fields keep the base's values
+    assert len({r.name for r in sweep.runs}) == len(sweep.runs)
+
+
+def test_inline_base_and_labels(tmp_path):
+    text = (
+        "name: mine\ncontrollers: [admittance]\nscenario:\n  duration: 2.0\n  pushes:\n"
+        "    - {start: 0.2, duration: 1.0, peak: 10, location: 0.30, direction: left}\n"
+        "grid:\n  pushes[0].peak: {values: [1, 2.5], label: F}\n  pushes[0].direction: [up-left, 200]\n"
+    )
+    sweep = load_sweep(write(tmp_path, "x.sweep.yml", text))
+    assert sweep.controllers == ("admittance",)
+    assert [r.name for r in sweep.runs] == [
+        "mine__F-1__direction-up-left",
+        "mine__F-1__direction-200",
+        "mine__F-2.5__direction-up-left",
+        "mine__F-2.5__direction-200",
+    ]
+    assert sweep.runs[1].scenario.spec.pushes[0].direction_deg == 200.0
+
+
+def test_a_bad_grid_value_is_reported_at_its_line_and_column(tmp_path):
+    write(tmp_path, "base.yaml", BASE)
+    path = write(tmp_path, "bad.sweep.yaml", "base: base.yaml\ngrid:\n  pushes[0].peak: [10, 250]\n  seed: [0, 1]\n")
+    (problem,) = problems_of(path)  # once, though two expanded scenarios have it
+    assert problem.startswith(f"{path}:3:24: grid.pushes[0].peak[1]: pushes[0].peak = 250:")
+    assert "less than or equal to 200" in problem
+
+
+def test_every_kind_of_sweep_error_is_reported_at_once(tmp_path):
+    path = write(
+        tmp_path,
+        "bad.sweep.yaml",
+        "controllers: [admittance, pid]\nbase: base.yaml\ngrid:\n  pushes[0]..peak: [1]\n  name: [x]\n",
+    )
+    problems = problems_of(path)
+    assert any(p.startswith(f"{path}:1:27: controllers[1]: unknown controller 'pid'") for p in problems)
+    assert any(f"{path}:4:3: grid.pushes[0]..peak: not a field path" in p for p in problems)
+    assert any(f"{path}:5:3: grid.name: the sweep sets this field itself" in p for p in problems)
+    assert any(f"{path}:2:7: base: no such scenario file" in p for p in problems)
+    strict = write(tmp_path, "strict.sweep.yaml", "base: base.yaml\ngird: {seed: [1]}\n")
+    assert problems_of(strict) == [
+        f"{strict}:1:1: grid: required field is missing",
+        f"{strict}:2:1: gird: unknown key (accepted: base, controllers, description, grid, name, scenario)",
+    ]
+    both = write(tmp_path, "both.sweep.yaml", "base: base.yaml\nscenario: {duration: 1}\ngrid: {seed: [1]}\n")
+    (problem,) = problems_of(both)
+    assert "give exactly one of base (a scenario file) and scenario (inline)" in problem
+
+
+def test_a_path_the_base_does_not_have_and_an_inline_base_error(tmp_path):
+    write(tmp_path, "base.yaml", BASE)
+    path = write(tmp_path, "idx.sweep.yaml", "base: base.yaml\ngrid:\n  pushes[5].peak: [1]\n")
+    (problem,) = problems_of(path)
+    assert problem == f"{path}:3:3: grid.pushes[5].peak: pushes has 2 item(s): no item [5]"
+    inline = write(
+        tmp_path,
+        "inline.sweep.yaml",
+        "scenario:\n  duration: 2.0\n  pushes:\n    - {start: 0.2, duration: 1.0, peak: 10, location: 0.3,"
+        " direction: sideways}\ngrid:\n  pushes[0].peak: [1]\n",
+    )
+    (problem,) = problems_of(inline)
+    assert problem.startswith(f"{inline}:4:71: scenario.pushes[0].direction: Input should be")
+
+
+def test_run_of_a_directory_leaves_sweep_files_out(tmp_path):
+    write(tmp_path, "base.yaml", BASE)
+    sweep = write(tmp_path, "s.sweep.yaml", "base: base.yaml\ngrid:\n  seed: [0]\n")
+    files, problems = find_scenario_files([tmp_path])
+    assert files == [tmp_path / "base.yaml"] and not problems
+    _, problems = find_scenario_files([sweep])
+    assert [p.message for p in problems] == ["is a sweep file: run it with `touchbench sweep`"]
+    names = {s.name for s in load_scenarios([SCENARIOS])}
+    assert not any("__" in name for name in names) and {"fig5", "idle"} <= names
+
+
+def test_the_shipped_sweeps_expand(capsys):
+    location = load_sweep(SCENARIOS / "sweeps" / "location.sweep.yml")
+    assert len(location.runs) == 7 * 12 * 2
+    assert {r.scenario.spec.pushes[0].profile for r in location.runs} == {"step"}  # a deadband by steps
+    assert location.axes[0].values == (0.11, 0.16, 0.21, 0.26, 0.31, 0.36, 0.41)
+    light = load_sweep(SCENARIOS / "sweeps" / "light_touch.sweep.yml")
+    assert len(light.runs) == 9 * 2 * 3 and max(r.scenario.spec.pushes[0].peak for r in light.runs) <= 5.0
+
+
+def test_smallest_responding_force_by_steps():
+    def row(controller, location, peak, responded, seed=0, status="ok"):
+        return {"controller": controller, "location": location, "peak": peak, "responded": responded, "seed": seed,
+                "status": status, "direction_deg": 270.0}  # fmt: skip
+
+    rows = [
+        row("a", 0.2, 5, False), row("a", 0.2, 10, True), row("a", 0.2, 20, True),
+        row("a", 0.4, 5, True), row("a", 0.4, 10, True),
+        row("a", 0.2, 5, True, seed=1), row("a", 0.2, 10, True, seed=1),
+        row("b", 0.2, 5, False), row("b", 0.2, 10, False),
+        row("b", 0.4, 5, True, status="crashed"),
+    ]  # fmt: skip
+    result = smallest_responding_force(rows, ["direction_deg"])
+    assert result == {"a": {0.2: [10, 5], 0.4: [5]}, "b": {0.2: [None]}}
+
+
+SWEEP = """\
+name: tiny
+controllers: [position, admittance]
+scenario:
+  duration: 1.6
+  pushes:
+    - {start: 0.2, duration: 0.8, peak: 10, profile: step, location: 0.41, direction: left}
+grid:
+  pushes[0].peak: [4, 20]
+  pushes[0].location: [0.2, 0.41]
+"""
+
+
+def test_sweep_command_writes_results_table_and_figures(tmp_path, capsys):
+    path = write(tmp_path, "tiny.sweep.yaml", SWEEP)
+    out = tmp_path / "out"
+    assert main(["sweep", str(path), "--out", str(out), "--serial"]) == 0
+    printed = capsys.readouterr().out.splitlines()
+    assert printed[0] == "tiny: smallest tested force (N) that got a response, by location"
+    header, _, low, high = printed[1:5]
+    assert header.split() == ["location_m", "position", "admittance"]
+    assert low.split() == ["0.200", ">20", "20"] and high.split() == ["0.410", ">20", "20"]  # 4 N x 0.41 m < 3.3 N m
+    summary = json.loads((out / "summary.json").read_text())
+    names = [f"tiny__peak-{f}__location-{x}" for f in (4, 20) for x in (0.2, 0.41)]
+    assert [(r["scenario"], r["controller"]) for r in summary["runs"]] == [
+        (n, c) for n in names for c in ("position", "admittance")
+    ]
+    assert all(r["status"] == "ok" and r["key"] for r in summary["runs"])
+    assert summary["runs"][0]["scenario_file"] == str(out / "scenarios" / "tiny" / f"{names[0]}.yaml")
+    assert sorted(s.name for s in load_scenarios([out / "scenarios"])) == sorted(names)  # each a scenario file
+    with open(out / "table.csv", newline="") as handle:
+        table = list(csv.DictReader(handle))
+    lines = (out / "table.jsonl").read_text().splitlines()
+    assert len(table) == len(lines) == 8  # a row per run and push
+    assert table[3]["scenario"] == names[1] and table[3]["grid.peak"] == "4" and table[3]["grid.location"] == "0.41"
+    assert json.loads(lines[3])["responded"] is False and json.loads(lines[7])["responded"] is True
+    for name in ("deadband_vs_location", "delay_vs_force", "direction_vs_location"):
+        assert (out / "figures" / f"{name}.png").read_bytes().startswith(PNG_MAGIC)
+    assert json.loads((out / "sweep.json").read_text())["runs"][1] == {
+        "scenario": names[1],
+        "values": {"pushes[0].peak": 4, "pushes[0].location": 0.41},
+    }
+
+
+RESUME_SWEEP = """\
+name: resumable
+controllers: [admittance]
+scenario:
+  duration: 30.0
+  pushes: []
+grid:
+  seed: {start: 0, stop: 19, step: 1}
+"""
+
+
+def test_resume_after_an_interrupted_sweep_completes_it_without_rerunning_finished_runs(tmp_path):
+    path = write(tmp_path, "resumable.sweep.yaml", RESUME_SWEEP)
+    out = tmp_path / "out"
+    command = [sys.executable, "-m", "bench", "sweep", str(path), "--out", str(out), "--workers", "2"]
+    proc = subprocess.Popen(command, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    records = out / RECORDS_DIR
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and (not records.is_dir() or len(list(records.glob("*.json"))) < 3):
+        time.sleep(0.02)
+    proc.send_signal(signal.SIGINT)
+    _, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 130, stderr[-2000:]
+    assert "interrupted" in stderr and "--resume" in stderr
+    finished = {p.name: (p.read_bytes(), p.stat().st_mtime_ns) for p in records.glob("*.json")}
+    assert 3 <= len(finished) < 20
+    summary = json.loads((out / "summary.json").read_text())  # rebuilt on the interrupt, from the records
+    assert sorted(f"{r['scenario']}__admittance__seed{r['seed']}.json" for r in summary["runs"]) == sorted(finished)
+    for run in summary["runs"]:
+        assert run["status"] == "ok" and (out / run["trace"]).is_file()
+    assert not list(out.rglob("*.tmp"))
+
+    resumed = subprocess.run([*command, "--resume"], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert resumed.returncode == 0, resumed.stderr[-2000:]
+    assert f"{len(finished)} run(s) already complete, {20 - len(finished)} run now" in resumed.stderr
+    for name, (data, mtime) in finished.items():  # not rerun: the very same files
+        assert (records / name).read_bytes() == data and (records / name).stat().st_mtime_ns == mtime
+    summary = json.loads((out / "summary.json").read_text())
+    assert [r["seed"] for r in summary["runs"]] == list(range(20))
+    assert all(r["status"] == "ok" for r in summary["runs"]) and len(list(records.glob("*.json"))) == 20
