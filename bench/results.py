@@ -92,6 +92,7 @@ def _identity(result: EpisodeResult, scenario: LoadedScenario, trace_file: str |
         "sim_time_s": result.sim_time_s,
         "real_time_factor": result.real_time_factor,
         "trace": trace_file,
+        **result.controller_info,
     }
 
 

@@ -11,7 +11,7 @@ import math
 import time
 import traceback
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -71,6 +71,7 @@ class EpisodeResult:
     trace: Trace | None
     wall_time_s: float
     sim_time_s: float
+    controller_info: dict[str, Any] = field(default_factory=dict)  # Controller.describe(), for the run record
 
     @property
     def real_time_factor(self) -> float | None:
@@ -138,7 +139,9 @@ def run_episode(
     except Exception as exc:
         error = f"controller {controller_name} could not be built: {exc}"
         return EpisodeResult(scenario.name, controller_name, seed, "failed", error, None, 0.0, 0.0)
-    return simulate(scenario, controller, seed=seed, gui=gui)
+    result = simulate(scenario, controller, seed=seed, gui=gui)
+    result.controller_info = controller.describe()
+    return result
 
 
 def simulate(scenario: LoadedScenario, controller: Controller, *, seed: int, gui: bool = False) -> EpisodeResult:

@@ -164,3 +164,19 @@ def test_training_is_deterministic_for_a_seed():
     np.testing.assert_array_equal(first.lms.weights_, second.lms.weights_)
     other = fit_model(record_session(TrainingConfig(touches=60, seed=4, som_epochs=1, lms_epochs=2)), config)
     assert not np.array_equal(first.som.weights_, other.som.weights_)
+
+
+def test_a_skin_run_records_its_model(tmp_path):
+    """The run record names the model file and its training errors (the report's learning figures)."""
+    from bench.results import run_record
+    from bench.runner import run_episode
+    from bench.scenario import load_scenario
+    from bench.skin_training import default_model
+
+    path = tmp_path / "s.yaml"
+    path.write_text("duration: 0.5\npushes: []\n")
+    scenario = load_scenario(path)
+    record = run_record(run_episode(scenario, "skin"), scenario, None)
+    assert record["skin_model"]["path"] == str(default_model())
+    assert 0.0 <= record["skin_model"]["metadata"]["som_topographic_error"] <= 1.0
+    assert "skin_model" not in run_record(run_episode(scenario, "admittance"), scenario, None)

@@ -116,6 +116,10 @@ class Controller(ABC):
             return f"robot {robot.name} has no {', '.join(missing)} sensor"
         return None
 
+    def describe(self) -> dict[str, Any]:
+        """What the run record should say about this controller beyond its name (e.g. a trained model)."""
+        return {}
+
     @abstractmethod
     def reset(self, *, seed: int) -> None:
         """Start a new episode; the first step's observation gives the initial pose."""

@@ -11,6 +11,7 @@ held between frames, drives the same admittance law (M, D, K) as `admittance`.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from pydantic import Field
@@ -28,13 +29,19 @@ class SkinParams(AdmittanceDynamicsParams):
     model_path: str | None = Field(None, description="a trained model file (default: the cached default model)")
 
 
+def resolved_model_path(path: str | None) -> str:
+    """The model file a `model_path` parameter names (None: the default model, trained on first need)."""
+    from bench.skin_training import default_model
+
+    return str(Path(path).resolve()) if path else str(default_model())
+
+
 def load_skin_model(path: str | None):
     """The model file (or the default, trained on first need); loaded once per process."""
     from bench.sensors.eit_skin import DEFAULT_SKIN_PROFILE
     from bench.skin_model import NeuralSkinModel
-    from bench.skin_training import default_model
 
-    resolved = str(Path(path).resolve()) if path else str(default_model())
+    resolved = resolved_model_path(path)
     if resolved not in _LOADED:
         _LOADED[resolved] = NeuralSkinModel.load(Path(resolved), expected_profile=DEFAULT_SKIN_PROFILE)
     return _LOADED[resolved]
@@ -50,7 +57,15 @@ class SkinController(Controller):
     def __init__(self, robot: RobotDescriptor, params: SkinParams | None = None, **kwargs):
         super().__init__(robot, params, **kwargs)
         self.model = load_skin_model(self.params.model_path)
+        self.model_path = resolved_model_path(self.params.model_path)
         self.law = self.params.law(robot, self.rate_hz)
+
+    def describe(self) -> dict[str, Any]:
+        """The model it used: its file and training metadata (for reports: learning curves, SOM errors)."""
+        keep = ("touches", "seed", "frames", "som_quantization_error", "som_topographic_error")
+        meta = self.model.metadata
+        metadata = {k: meta[k] for k in (*keep, "lms_rms_error_by_epoch", "ablation") if k in meta}
+        return {"skin_model": {"path": self.model_path, "metadata": metadata}}
 
     def reset(self, *, seed: int) -> None:
         self._started = False
