@@ -239,6 +239,18 @@ class _Worker:
     job: RunJob | None = None
 
 
+# One run is one thread's work; BLAS/OpenMP pools in each worker only fight over the cores (measured here: two
+# concurrent runs each 18% slower with OpenBLAS's default threads, not slower at all with one).
+NUMERIC_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def single_threaded_numerics() -> None:
+    """Make worker processes started from now on use one BLAS/OpenMP thread each (unless the user set these
+    variables): spawned workers inherit the environment and read it when numpy loads."""
+    for name in NUMERIC_THREAD_VARIABLES:
+        os.environ.setdefault(name, "1")
+
+
 class LocalPool:
     """A pool of worker processes (spawn start method: PyBullet state must not be forked), each reused across
     runs; a worker that dies takes only its own run with it (recorded as crashed) and is replaced."""
@@ -252,6 +264,7 @@ class LocalPool:
         self._context = multiprocessing.get_context("spawn")
 
     def _start_worker(self) -> _Worker:
+        single_threaded_numerics()
         parent, child = self._context.Pipe(duplex=True)
         process = self._context.Process(target=_worker_loop, args=(child,), name="touchbench-worker", daemon=True)
         process.start()
@@ -398,6 +411,7 @@ class DaskExecutor:
             self._client = Client(self.scheduler, timeout="20s")
             return self._client
         config = {"distributed.scheduler.allowed-failures": 0, "distributed.scheduler.worker-saturation": 1.0}
+        single_threaded_numerics()
         with dask.config.set(config):
             self._cluster = LocalCluster(
                 n_workers=self.local_workers,
