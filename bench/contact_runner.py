@@ -57,7 +57,7 @@ class ContactEpisodeLoop:
         self.tool = tool
         self.grid = pad_grid(tool.pad)
         self.pad = TaxelArray(self.grid, DEFAULT_TAXEL_PROFILE, np.random.default_rng(seeds["taxels"]))
-        self.ft = FTSensor(spec.sensors.ft, tool.mass_kg, np.random.default_rng(seeds["ft"]))
+
         names = contact_trace_columns(self.robot.dof, controller.extra_channels)
         self.trace = Trace.allocate(names, self.n_samples)
         self.world = ContactWorld(
@@ -67,6 +67,8 @@ class ContactEpisodeLoop:
             path_length_m=spec.task.path_length_m,
             gui=gui,
         )
+        com = self.world.physics.com_offset_local(self.world.tool_link)
+        self.ft = FTSensor(spec.sensors.ft, tool.mass_kg, com, np.random.default_rng(seeds["ft"]))
         self.plan = ContactPlan(spec.task, self.world.path_start_m, PATH_DIRECTION, -SURFACE_NORMAL_UP)
         try:
             controller.reset(seed=int(seeds["controller"].generate_state(1)[0]))

@@ -65,7 +65,8 @@ class ContactWorld(World):
         half = np.array(SKIN_HALF_EXTENTS_M)
         base = [float(lowest[0] + path_length_m / 2), 0.0, self.surface_z_m - half[2]]
         self.skin_body = self.physics.add_slider_body(base, half.tolist(), skin.mass_kg, skin.lateral_friction)
-        self.physics.set_tool_friction(self.tool_link, skin.lateral_friction)
+        # Bullet combines two surfaces' friction coefficients by their product: the pad's 1 leaves the skin's.
+        self.physics.set_link_friction(self.tool_link, 1.0)
         self.path_start_m = np.array([lowest[0], 0.0, self.surface_z_m])
         self._stepped = False
 
@@ -84,7 +85,7 @@ class ContactWorld(World):
             return self.physics.reaction_wrench(self._ft_joint)
         _, rotation = self.tool_pose()
         weight = rotation.T @ np.array([0.0, 0.0, -self.robot.tool.mass_kg * GRAVITY_M_S2])
-        return (*(-weight).tolist(), 0.0, 0.0, 0.0)
+        return (*(-weight).tolist(), 0.0, 0.0, 0.0)  # about the centre of mass, as PyBullet reports it
 
     def contact_truth(self, tool_origin: np.ndarray, tool_rotation: np.ndarray) -> ContactTruth:
         points = self.physics.contacts_with(self.skin_body, self.tool_link)

@@ -203,9 +203,15 @@ class Physics:
             linkJointTypes=[pybullet.JOINT_PRISMATIC],
             linkJointAxis=[[0.0, 0.0, 1.0]],
         )
-        c.changeDynamics(body, 0, lateralFriction=lateral_friction, linearDamping=0.0, angularDamping=0.0)
+        # Separate calls: pybullet 3.2.7 drops a link's changeDynamics that also sets the damping arguments.
+        c.changeDynamics(body, 0, linearDamping=0.0, angularDamping=0.0)
+        c.changeDynamics(body, 0, lateralFriction=lateral_friction)
         c.setJointMotorControl2(body, 0, pybullet.VELOCITY_CONTROL, force=0.0)
         return body
+
+    def lateral_friction(self, body: int | None, link: int) -> float:
+        """A link's lateral friction coefficient as PyBullet holds it (body None: the robot)."""
+        return self._client.getDynamicsInfo(self._body if body is None else body, link)[1]
 
     def slider_state(self, body: int) -> tuple[float, float]:
         """(position m, velocity m/s) of a slider body's prismatic joint."""
@@ -216,7 +222,7 @@ class Physics:
         """A force along a slider body's joint for the next step only."""
         self._client.setJointMotorControl2(body, 0, pybullet.TORQUE_CONTROL, force=force_n)
 
-    def set_tool_friction(self, link: int, lateral_friction: float) -> None:
+    def set_link_friction(self, link: int, lateral_friction: float) -> None:
         self._check_link(link)
         self._client.changeDynamics(self._body, link, lateralFriction=lateral_friction)
 

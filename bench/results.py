@@ -286,12 +286,15 @@ PUSH_COLUMNS = ("push", "start", "duration", "peak", "location", "direction_deg"
 def table_rows(
     records: list[dict[str, Any]], extra: Callable[[dict[str, Any]], dict[str, Any]] | None = None
 ) -> list[dict[str, Any]]:
-    """A row per run and push (a run without pushes gets one row, push columns null); `extra(record)`
-    adds columns after the run's (e.g. a sweep's grid values)."""
+    """A row per run and push (a run without pushes gets one row, push columns null; a contact run's
+    metrics come as `contact.<metric>` columns); `extra(record)` adds columns after the run's (e.g. a
+    sweep's grid values)."""
     rows = []
     for record in records:
         head = {name: record.get(name) for name in RUN_COLUMNS}
         head.update(extra(record) if extra else {})
+        if record.get("kind") == "contact":  # a contact run's metrics, as contact.<metric> columns
+            head.update({f"contact.{k}": (record.get("contact") or {}).get(k) for k in CONTACT_METRIC_KEYS})
         pushes = record.get("pushes") or [None]
         for push in pushes:
             row = dict(head)

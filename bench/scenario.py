@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 import pydantic
-from pydantic import Field, model_validator
+from pydantic import Field
 
 from bench import controllers
 from bench.contact_task import ContactSensors, ContactTask
@@ -110,13 +110,6 @@ class ContactScenario(StrictModel):
     task: ContactTask = Field(default_factory=ContactTask)
     sensors: ContactSensors = Field(default_factory=ContactSensors)
     controllers: dict[str, dict[str, Any]] = Field(default_factory=dict, description="per-controller overrides")
-
-    @model_validator(mode="after")
-    def _path_within_duration(self) -> ContactScenario:
-        end = self.task.path_start_s + self.task.path_duration_s
-        if self.task.path_length_m > 0 and end > self.duration + 1e-9:
-            raise ValueError(f"the path ends at {end:g} s, after the scenario's duration {self.duration:g} s")
-        return self
 
 
 @dataclass(frozen=True)
@@ -262,6 +255,13 @@ def load_scenario(path: Path) -> LoadedScenario:
     if kind == "contact":
         if robot is not None and robot.tool is None:
             problems.append(_problem(file, positions, ("robot",), f"robot {robot.name} has no tool for contact tasks"))
+        if scenario is not None:
+            task = scenario.task
+            end = task.path_start_s + task.path_duration_s
+            if task.path_length_m > 0 and end > scenario.duration + 1e-9:
+                where = ("task", "path_duration_s") if ("task", "path_duration_s") in positions else ("task",)
+                message = f"the path ends at {end:g} s, after the scenario's duration {scenario.duration:g} s"
+                problems.append(_problem(file, positions, where, message))
     else:
         problems += _push_problems(data.get("pushes"), data.get("duration"), robot, file, positions)
     problems += _registry_problems(data, file, positions)

@@ -23,7 +23,7 @@ import statistics
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import pydantic
 from pydantic import Field, model_validator
@@ -89,7 +89,9 @@ class SweepSpec(StrictModel):
     base: str | None = Field(None, description="the base scenario file, relative to the sweep file")
     scenario: dict[str, Any] | None = Field(None, description="the base scenario inline (instead of base)")
     controllers: list[str] | None = Field(None, min_length=1, description="default: every default controller")
-    grid: dict[str, list[Scalar] | Axis] = Field(min_length=1, description="field path -> values")
+    grid: dict[str, Annotated[list[Scalar], Field(min_length=1)] | Axis] = Field(
+        min_length=1, description="field path -> values (at least one each)"
+    )
 
     @model_validator(mode="after")
     def _one_base(self) -> SweepSpec:

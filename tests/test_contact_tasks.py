@@ -171,7 +171,7 @@ def test_push_controllers_skip_contact_tasks_and_hybrid_skips_wangli_pushes(writ
     [
         ("skin: rubber", "skin"),
         ("task: {desired_force_n: -1}", "task.desired_force_n"),
-        ("task: {path_length_m: 0.08, path_duration_s: 9}", "<document>"),
+        ("task: {path_length_m: 0.08, path_duration_s: 9}", "task.path_duration_s: the path ends at 11 s"),
         ("task: {approach_gap: 0.01}", "task.approach_gap"),
         ("robot: jaco2dof", "robot"),
     ],
@@ -215,3 +215,53 @@ def test_contact_metrics_without_contact_or_settling():
     fn[:98:2] = 6.0  # oscillates out of the 0.5 N band until 20 ms before the desired force starts changing at 1 s
     m = contact_metrics(hand_trace(fn, np.full(n, 5.0), np.zeros(n)), task, 3.0)
     assert m["settling_time_s"] is None and m["contact_onset_s"] == 0.0
+
+
+def test_the_pad_skin_friction_is_the_skins(write_scenario):
+    """Bullet multiplies the two surfaces' coefficients: the pad's is 1, the skin's is the documented one."""
+    from bench.contact_world import ContactWorld
+
+    with ContactWorld(ROBOT, SKIN_PRESETS["soft"], approach_gap_m=0.005, path_length_m=0.08) as world:
+        skin = world.physics.lateral_friction(world.skin_body, 0)
+        tool = world.physics.lateral_friction(None, world.tool_link)
+        assert skin * tool == pytest.approx(SKIN_PRESETS["soft"].lateral_friction)
+    trace = run_contact(write_scenario, ts_strategies=["I", "II"], path=0.08, duration=3.0)
+    sliding = (trace.t > 1.9) & (trace.t < 2.1)  # mid-path, the tool sliding at its fastest
+    ratio = np.abs(trace["ft_fz"][sliding]) / trace["fn_true_n"][sliding]  # tangential (tool z) over normal
+    assert np.median(ratio) == pytest.approx(SKIN_PRESETS["soft"].lateral_friction, rel=0.15)
+
+
+def test_ft_sensor_reads_a_tip_force_and_its_moment_about_the_sensor():
+    """1 N applied at the tip of the horizontal tool: the sensor reads it, and its moment 0.06 N m about
+    the sensor's origin (the tip is 0.06 m out); the tool's weight is compensated, force and moment."""
+    from bench.sensors.ft import DEFAULT_FT_PROFILE, FTProfile, FTSensor
+
+    quiet = FTProfile(force_noise_std_n=0.0, torque_noise_std_nm=0.0)
+    assert DEFAULT_FT_PROFILE.force_noise_std_n > 0
+    with World(ROBOT, torque_control=True) as world:
+        physics = world.physics
+        tool = physics.link_index("tool")
+        ft_joint = physics.enable_reaction_sensor("ft_mount")
+        sensor = FTSensor(quiet, ROBOT.tool.mass_kg, physics.com_offset_local(tool), np.random.default_rng(0))
+        q = np.zeros(2)  # both links along +x: the tool horizontal
+        physics.reset_joints(q)
+        readings = []
+        for step in range(300):
+            state = world.joint_states()
+            dyn = world.dynamics(state.q_rad, state.qdot_rad_s)
+            force = [0.0, 0.0, 1.0] if step >= 100 else [0.0, 0.0, 0.0]  # up, at the tip (tool frame = world)
+            jt = physics.jacobian(tool, [0.06, 0.0, 0.0], state.q_rad)[0]
+            hold = 400.0 * (q - state.q_rad) - 40.0 * state.qdot_rad_s
+            world.command_torques(dyn.mass_matrix @ hold + dyn.bias_nm - jt.T @ np.array(force))
+            origin, rotation = world.link_pose(tool)
+            tip = (origin + rotation @ np.array([0.06, 0.0, 0.0])).tolist()
+            physics._client.applyExternalForce(physics._body, tool, force, tip, 2)  # 2: WORLD_FRAME
+            world.advance([], step, 1)
+            _, rotation = world.link_pose(tool)
+            readings.append((sensor.read(physics.reaction_wrench(ft_joint), rotation), rotation.T @ force))
+    (at_rest, _), (pushed, force_tool) = readings[90], readings[-1]
+    np.testing.assert_allclose(at_rest, 0.0, atol=2e-3)
+    np.testing.assert_allclose(pushed[:3], force_tool, atol=0.03)  # within the tool's small inertial forces
+    moment = np.cross([0.06, 0.0, 0.0], pushed[:3])  # r x F about the sensor's origin
+    np.testing.assert_allclose(pushed[3:], moment, atol=3e-3)
+    assert pushed[4] == pytest.approx(-0.06, abs=3e-3)  # not the -0.03 about the tool's centre of mass

@@ -338,7 +338,7 @@ def test_contact_runs_get_their_figures_and_metric_table(tmp_path):
     assert "| contact scenario | metric | admittance | hybrid |" in md
     assert "| wipe | force RMSE | 0.80 N | 1.00 N [0.80–1.20] |" in md
     assert "| settling time | - | 0.42 s |" in md
-    assert "| path error | 0.0012 m | 0.0012 m |" in md
+    assert "| path error | 1.20 mm | 1.20 mm |" in md
     pngs = embedded_pngs(html_path.read_text(encoding="utf-8"))
     assert len(pngs) == 1 and pngs[0].startswith(PNG_MAGIC)
     results = load_results([out])

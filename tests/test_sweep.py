@@ -248,3 +248,28 @@ def test_resume_after_an_interrupted_sweep_completes_it_without_rerunning_finish
     summary = json.loads((out / "summary.json").read_text())
     assert [r["seed"] for r in summary["runs"]] == list(range(20))
     assert all(r["status"] == "ok" for r in summary["runs"]) and len(list(records.glob("*.json"))) == 20
+
+
+def test_an_empty_value_list_is_an_error_at_its_line(tmp_path):
+    write(tmp_path, "base.yaml", BASE)
+    sweep = write(tmp_path, "e.sweep.yml", "base: base.yaml\ngrid:\n  pushes[0].peak: []\n")
+    problems = problems_of(sweep)
+    assert any(p.startswith(f"{sweep}:3:") and "grid.pushes[0].peak" in p and "at least 1" in p for p in problems)
+
+
+def test_contact_runs_bring_their_metrics_to_the_table():
+    from bench.contact_metrics import CONTACT_METRIC_KEYS
+    from bench.results import table_rows
+
+    contact = {
+        "scenario": "c",
+        "controller": "hybrid",
+        "kind": "contact",
+        "pushes": [],
+        "contact": {"force_rmse_n": 0.5},
+    }
+    push = {"scenario": "p", "controller": "hybrid", "kind": "push", "pushes": []}
+    rows = table_rows([contact, push])
+    assert rows[0]["contact.force_rmse_n"] == 0.5
+    assert all(f"contact.{k}" in rows[0] for k in CONTACT_METRIC_KEYS)
+    assert not any(k.startswith("contact.") for k in rows[1])

@@ -214,11 +214,10 @@ class HybridController(Controller):
         v = jt @ qd
         # e_b integrates the velocity along the current b: the task frame turns with the link, and a fixed
         # anchor would read the yield along n (a long chord) as an error along b once the link has turned.
-        self._e_b += float(v[1]) / self.rate_hz
-        e_b = self._e_b
         v_final = contact.force_n / b_n  # eq. 7 (F_d = 0): the speed it settles to along n
         target_n = v_final + (float(v[0]) - v_final) * self._decay_n
-        target_b = self._phi_b[0] * e_b + self._phi_b[1] * float(v[1])  # eq. 6 with F_e,b = 0
+        target_b = self._phi_b[0] * self._e_b + self._phi_b[1] * float(v[1])  # eq. 6 with F_e,b = 0, state at t
+        self._e_b += float(v[1]) / self.rate_hz
         a = (np.array([target_n, target_b]) - v) * self.rate_hz
         # J_t' q' by a backward difference of J_t over the control period (zero at the contact's start)
         jt_dot = (jt - self._jt_previous) * self.rate_hz if self._jt_previous is not None else np.zeros_like(jt)

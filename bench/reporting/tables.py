@@ -18,11 +18,11 @@ from bench.reporting.stats import (
 )
 
 _DIRECTION_NAMES = {deg: name for name, deg in DIRECTIONS_DEG.items()}
-CONTACT_METRICS = (
-    ("force_rmse_n", "force RMSE", ".2f", " N"),
-    ("first_contact_overshoot_n", "first-contact overshoot", ".2f", " N"),
-    ("settling_time_s", "settling time", ".2f", " s"),
-    ("path_error_m", "path error", ".4f", " m"),
+CONTACT_METRICS = (  # (key, label, format, unit, scale)
+    ("force_rmse_n", "force RMSE", ".2f", " N", 1.0),
+    ("first_contact_overshoot_n", "first-contact overshoot", ".2f", " N", 1.0),
+    ("settling_time_s", "settling time", ".2f", " s", 1.0),
+    ("path_error_m", "path error", ".2f", " mm", 1000.0),  # tenths of a mm matter here
 )
 
 
@@ -176,7 +176,7 @@ def contact_table(runs: Sequence[Run], controllers: Sequence[str]) -> Table:
             scenarios.setdefault(run.scenario, []).append(run)
     rows = []
     for scenario, scenario_runs in scenarios.items():
-        for i, (key, label, spec, unit) in enumerate(CONTACT_METRICS):
+        for i, (key, label, spec, unit, scale) in enumerate(CONTACT_METRICS):
             cells = []
             for c in controllers:
                 mine = [r for r in scenario_runs if r.controller == c]
@@ -187,9 +187,10 @@ def contact_table(runs: Sequence[Run], controllers: Sequence[str]) -> Table:
                 if not seeds:
                     cells.append(status_note(mine))
                     continue
-                spread = Spread.of(
+                values = (
                     finite((r.contact or {}).get(key)) for rs in seeds.values() for r in rs if r.contact is not None
                 )
+                spread = Spread.of(None if v is None else v * scale for v in values)
                 text = spread.format(spec, unit) if spread else "-"
                 cells.append(_with_note(text, mine, True) if i == 0 else text)
             rows.append((scenario if i == 0 else "", label, *cells))
