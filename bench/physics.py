@@ -266,7 +266,8 @@ class Physics:
 
 
 def _dof_list(values: np.ndarray, joints: list[int]) -> list[float]:
-    out = [float(v) for v in np.asarray(values, dtype=float).ravel()]
+    """Plain floats, one per movable joint (what the model-term calls need: numpy arrays crash them)."""
+    out = np.asarray(values, dtype=float).ravel().tolist()
     if len(out) != len(joints):
         raise ValueError(f"expected {len(joints)} values (movable joints only), got {len(out)}")
     return out

@@ -41,8 +41,8 @@ class Dynamics:
 
     def point_jacobian(self, point_m: np.ndarray) -> np.ndarray:
         """Jc (3, dof) of a world point fixed on the link: v_p = v_o + w x (p - o)."""
-        r = np.asarray(point_m) - self.link_origin_m
-        skew = np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
+        rx, ry, rz = (np.asarray(point_m) - self.link_origin_m).tolist()
+        skew = np.array([[0.0, -rz, ry], [rz, 0.0, -rx], [-ry, rx, 0.0]])
         return self.link_jacobian_v - skew @ self.link_jacobian_w
 
 

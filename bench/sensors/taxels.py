@@ -103,7 +103,8 @@ def voltage_to_pressure(volts: np.ndarray | float, profile: TaxelProfile) -> np.
     """The inverse curve, as a controller would calibrate it; volts at or above the curve's value at
     saturation (the top 0.5% of the span) read as saturation_pa, a saturated cell reporting its range."""
     top = math.tanh(SATURATION_SHARPNESS)
-    ratio = np.clip(np.asarray(volts, dtype=float) / profile.full_scale_v, 0.0, top)
+    ratio = np.minimum(np.maximum(np.asarray(volts, dtype=float) / profile.full_scale_v, 0.0), top)  # np.clip is slow
+
     return profile.saturation_pa / SATURATION_SHARPNESS * np.arctanh(ratio)
 
 
@@ -164,13 +165,14 @@ class TaxelGrid:
         return self.pitch_u_m * self.pitch_v_m
 
     @functools.cached_property
-    def centroid_basis(self) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
-        """Per cell: u, and v (a flat pad) or sin and cos of the angle around (a wrapping sheet), for centroids."""
-        u, v = self.centres[:, 0].copy(), self.centres[:, 1]
+    def centroid_basis(self) -> np.ndarray:
+        """(n_cells, 3) per cell: u, then v and 0 (a flat pad) or sin and cos of the angle around (a wrapping
+        sheet), so that one product with the pressures gives every centroid sum."""
+        u, v = self.centres[:, 0], self.centres[:, 1]
         if not self.wraps:
-            return u, v.copy(), None
+            return np.column_stack([u, v, np.zeros_like(u)])
         angle = v * (2.0 * math.pi / self.sheet.width_m)
-        return u, np.sin(angle), np.cos(angle)
+        return np.column_stack([u, np.sin(angle), np.cos(angle)])
 
     def pressures(self, patches: list[Patch]) -> np.ndarray:
         """(n_cells,) Pa: each cell's mean pressure over its area from the patches on it (seam-split patches
@@ -273,7 +275,8 @@ class TaxelArray:
         noisy = self._rng.standard_normal(volts.shape)  # in place from here: this runs every frame on every cell
         noisy *= p.noise_std_v
         noisy += volts
-        np.clip(noisy, 0.0, p.full_scale_v, out=noisy)
+        np.maximum(noisy, 0.0, out=noisy)  # clip to the ADC span (np.clip costs several us on small arrays)
+        np.minimum(noisy, p.full_scale_v, out=noisy)
         noisy *= 1.0 / p.adc_step_v
         np.rint(noisy, out=noisy)
         noisy *= p.adc_step_v
@@ -303,14 +306,14 @@ def read_contact(grid: TaxelGrid, frame_v: np.ndarray, profile: TaxelProfile) ->
     volts = frame_v[pressed]
     p = voltage_to_pressure(volts, profile)
     total = float(p.sum())
-    u, v_or_sin, cos = grid.centroid_basis
-    centroid_u = float(p @ u[pressed]) / total
+    weighted_u, weighted_a, weighted_b = (p @ grid.centroid_basis[pressed]).tolist()  # one product for all three
+    centroid_u = weighted_u / total
     if grid.wraps:
         width = grid.sheet.width_m
-        mean_angle = math.atan2(float(p @ v_or_sin[pressed]), float(p @ cos[pressed]))
+        mean_angle = math.atan2(weighted_a, weighted_b)  # circular mean: sums of p sin and p cos
         centroid_v = (mean_angle % (2.0 * math.pi)) * width / (2.0 * math.pi)
     else:
-        centroid_v = float(p @ v_or_sin[pressed]) / total
+        centroid_v = weighted_a / total
     return TaxelContact(
         detected=True,
         n_pressed=int(pressed.size),
