@@ -27,7 +27,7 @@ import scipy.linalg
 from pydantic import Field, field_validator
 
 from bench.controllers.base import Command, Controller, ControllerParams, Observation
-from bench.controllers.hybrid_contact import ContactLaw, solve_2x2
+from bench.controllers.hybrid_contact import ContactLaw, guard_active, solve_2x2, ts_extras
 from bench.pushes import direction_in_link_frame
 from bench.robot import RobotDescriptor
 from bench.sensors.eit_skin import sheet_of
@@ -150,19 +150,7 @@ class HybridController(Controller):
                 qdd = self.kp * (self._hold - q) - self.kd * qd
             tau = dyn.mass_matrix @ qdd + dyn.bias_nm
             tau_est = np.zeros(self.robot.dof)
-        self._extras = {
-            "ts_contact": float(bool(contact and contact.detected)),
-            "ts_pressed_cells": float(contact.n_pressed if contact else 0),
-            "ts_voltage_sum_v": float(contact.voltage_sum_v if contact else 0.0),
-            "ts_force_n": float(contact.force_n if contact else 0.0),
-            "ts_guard": float(
-                bool(
-                    contact
-                    and "IV" in self.params.ts_strategies
-                    and contact.max_pressure_pa > self.params.pressure_limit_pa
-                )
-            ),
-        }
+        self._extras = ts_extras(contact, guard_active(contact, self.params))
         return Command(
             self.command_kind, tau, tau_est_nm=tau_est, reference_rad=self._hold.copy(), extras=dict(self._extras)
         )
@@ -207,7 +195,7 @@ class HybridController(Controller):
             self._in_contact, self._e_b = True, 0.0
             self._jt_previous = None
         b_n = p.damping_ns_m
-        if "IV" in p.ts_strategies and contact.max_pressure_pa > p.pressure_limit_pa:  # IV: yield faster along n
+        if guard_active(contact, p):  # strategy IV: yield faster along n
             b_n *= p.guard_scale  # and M_d alike: the decay B_d / M_d is unchanged, the final speed F / B_d rises
         force = contact.force_n * n  # strategy III: the force the person applies, along n
         jt = np.array([n, b]) @ jc  # task Jacobian [n b]^T Jc

@@ -63,7 +63,7 @@ class ContactLaw:
         if "III" in self.strategies and touching:
             f_normal = contact.force_n
         f_tangential = float(force_world @ t_dir)
-        guard = "IV" in self.strategies and touching and contact.max_pressure_pa > p.pressure_limit_pa
+        guard = guard_active(contact, p)
         f_desired = ref.force_n * (p.guard_scale if guard else 1.0)
         m_d, b_d = p.contact_inertia_kg, p.contact_damping_ns_m
         if "I" in self.strategies and not touching:
@@ -82,13 +82,7 @@ class ContactLaw:
         f_env = -f_normal_used * n + f_tangential * t_dir  # the sensed force of the skin on the tool
         tau_est = jc.T @ f_env
         tau = dyn.mass_matrix @ qdd + dyn.bias_nm - tau_est  # eq. 9
-        self.extras = {
-            "ts_contact": float(touching),
-            "ts_pressed_cells": float(contact.n_pressed if contact else 0),
-            "ts_voltage_sum_v": float(contact.voltage_sum_v if contact else 0.0),
-            "ts_force_n": float(contact.force_n if contact else 0.0),
-            "ts_guard": float(guard),
-        }
+        self.extras = ts_extras(contact, guard)
         q_desired = q + np.linalg.lstsq(jc[[0, 2]], ref.point_m[[0, 2]] - point[[0, 2]], rcond=None)[0]
         return tau, tau_est, q_desired
 
@@ -111,3 +105,24 @@ def solve_2x2(m: np.ndarray, y: np.ndarray) -> np.ndarray:
     y0, y1 = y.tolist()
     det = a * d - b * c
     return np.array([(d * y0 - b * y1) / det, (a * y1 - c * y0) / det])
+
+
+def guard_active(contact, params) -> bool:
+    """Strategy IV: IV in use and some cell of the latest frame over the pressure limit."""
+    return bool(
+        contact is not None
+        and contact.detected
+        and "IV" in params.ts_strategies
+        and contact.max_pressure_pa > params.pressure_limit_pa
+    )
+
+
+def ts_extras(contact, guard: bool) -> dict[str, float]:
+    """`hybrid`'s trace channels from the latest taxel reading (None before the first frame)."""
+    return {
+        "ts_contact": float(bool(contact is not None and contact.detected)),
+        "ts_pressed_cells": float(contact.n_pressed if contact else 0),
+        "ts_voltage_sum_v": float(contact.voltage_sum_v if contact else 0.0),
+        "ts_force_n": float(contact.force_n if contact else 0.0),
+        "ts_guard": float(guard),
+    }
