@@ -7,8 +7,6 @@ control period; the pad's frames come at its own rate.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from bench.contact_task import ContactPlan
@@ -85,7 +83,7 @@ class ContactEpisodeLoop:
             self.samples_done = k + 1
 
     def _tick(self, k: int) -> None:
-        from bench.runner import ControllerFailed
+        from bench.runner import ControllerFailed, check_command
 
         t = k / self.controller.rate_hz
         world = self.world
@@ -114,10 +112,7 @@ class ContactEpisodeLoop:
         )
         try:
             command = self.controller.step(t, observation)
-            if command.kind != "joint_torque":
-                raise TypeError(f"contact tasks need joint torques, got {command.kind!r}")
-            if command.values.shape != (self.robot.dof,) or not all(math.isfinite(v) for v in command.values):
-                raise ValueError(f"command values must be {self.robot.dof} finite numbers, got {command.values!r}")
+            check_command(command, "joint_torque", self.robot.dof)  # contact tasks run the arm in torque mode
         except Exception as exc:
             raise ControllerFailed(f"controller {self.controller.name} failed at t = {t:.2f} s") from exc
         world.command_torques(command.values)

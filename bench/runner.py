@@ -170,6 +170,15 @@ def simulate(scenario: LoadedScenario, controller: Controller, *, seed: int, gui
     )
 
 
+def check_command(command: Command, declared_kind: str, dof: int) -> None:
+    """Reject a command of another kind than declared, or not dof finite numbers (the controller failed)."""
+    if command.kind != declared_kind:
+        raise TypeError(f"command kind {command.kind!r}, declared {declared_kind!r}")
+    values = command.values
+    if values.shape != (dof,) or not all(math.isfinite(v) for v in values.tolist()):
+        raise ValueError(f"command values must be {dof} finite numbers, got {command.values!r}")
+
+
 def _episode_loop_class(kind: str) -> type:
     """The episode loop of a scenario kind."""
     if kind == "contact":
@@ -344,11 +353,7 @@ class _EpisodeLoop:
         return patches
 
     def _check_command(self, command: Command) -> None:
-        if command.kind != self.controller.command_kind:
-            raise TypeError(f"command kind {command.kind!r}, declared {self.controller.command_kind!r}")
-        values = command.values
-        if values.shape != (self.robot.dof,) or not all(math.isfinite(v) for v in values.tolist()):
-            raise ValueError(f"command values must be {self.robot.dof} finite numbers, got {command.values!r}")
+        check_command(command, self.controller.command_kind, self.robot.dof)
 
     def _record(self, k: int, t: float, state, tau_meas, command: Command) -> None:
         """Write sample k: one row of the trace matrix, by contiguous column groups."""
