@@ -361,64 +361,29 @@ except ImportError:  # pragma: no cover - older/newer scipy layouts; the public 
     _csc_matvecs = _csr_matvecs = None
 
 
-def _scatter_public(
-    n_row: int,
-    n_col: int,
-    n_vecs: int,
-    ptr: np.ndarray,
-    ind: np.ndarray,
-    data: np.ndarray,
-    x_in: np.ndarray,
-    out: np.ndarray,
-) -> None:
-    """out += A x_in for the CSC matrix A (n_row x n_col) = (ptr, ind, data), via scipy's public API."""
-    out += scipy.sparse.csc_array((data, ind, ptr), shape=(n_row, n_col)) @ x_in
+def _public_product(matrix_class):
+    """out += A x_in for A = (ptr, ind, data) of shape (n_row, n_col) in matrix_class's layout, via scipy's
+    public API (the reference for the kernel path)."""
+
+    def product(n_row, n_col, n_vecs, ptr, ind, data, x_in, out) -> None:
+        out += matrix_class((data, ind, ptr), shape=(n_row, n_col)) @ x_in
+
+    return product
 
 
-def _gather_public(
-    n_row: int,
-    n_col: int,
-    n_vecs: int,
-    ptr: np.ndarray,
-    ind: np.ndarray,
-    data: np.ndarray,
-    x_in: np.ndarray,
-    out: np.ndarray,
-) -> None:
-    """out += A x_in for the CSR matrix A (n_row x n_col) = (ptr, ind, data), via scipy's public API."""
-    out += scipy.sparse.csr_array((data, ind, ptr), shape=(n_row, n_col)) @ x_in
+def _kernel_product(kernel):
+    """The same product by scipy's compiled kernel on contiguous arrays (no matrix object per call)."""
+
+    def product(n_row, n_col, n_vecs, ptr, ind, data, x_in, out) -> None:
+        kernel(n_row, n_col, n_vecs, ptr, ind, data, x_in.reshape(-1), out.reshape(-1))
+
+    return product
 
 
-def _scatter_kernel(
-    n_row: int,
-    n_col: int,
-    n_vecs: int,
-    ptr: np.ndarray,
-    ind: np.ndarray,
-    data: np.ndarray,
-    x_in: np.ndarray,
-    out: np.ndarray,
-) -> None:
-    """out += A x_in for the CSC matrix A = (ptr, ind, data): scipy's kernel on contiguous arrays."""
-    _csc_matvecs(n_row, n_col, n_vecs, ptr, ind, data, x_in.reshape(-1), out.reshape(-1))
-
-
-def _gather_kernel(
-    n_row: int,
-    n_col: int,
-    n_vecs: int,
-    ptr: np.ndarray,
-    ind: np.ndarray,
-    data: np.ndarray,
-    x_in: np.ndarray,
-    out: np.ndarray,
-) -> None:
-    """out += A x_in for the CSR matrix A = (ptr, ind, data): scipy's kernel on contiguous arrays."""
-    _csr_matvecs(n_row, n_col, n_vecs, ptr, ind, data, x_in.reshape(-1), out.reshape(-1))
-
-
-_scatter = _scatter_public if _csc_matvecs is None else _scatter_kernel
-_gather = _gather_public if _csr_matvecs is None else _gather_kernel
+_scatter_public = _public_product(scipy.sparse.csc_array)  # CSC: scatter the touched columns
+_gather_public = _public_product(scipy.sparse.csr_array)  # CSR: gather the touched rows
+_scatter = _scatter_public if _csc_matvecs is None else _kernel_product(_csc_matvecs)
+_gather = _gather_public if _csr_matvecs is None else _kernel_product(_csr_matvecs)
 
 
 @dataclass(eq=False)
