@@ -33,12 +33,18 @@ def contact_radius_m(tip_radius_m: float, indentation_m: float) -> float:
     return max(math.sqrt(tip_radius_m * max(indentation_m, 0.0)), MIN_RADIUS_M)
 
 
+def _pad_axes(tool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(approach axis, along the arc, across it) in the tool frame: the arm moves in the tool's x-z plane,
+    so the pad's v runs along y and its arc lies in the arm's plane, perpendicular to the approach axis."""
+    axis = np.asarray(tool.approach_axis, dtype=float)
+    across = np.array([0.0, 1.0, 0.0])
+    return axis, np.cross(across, axis), across
+
+
 def pad_patch(tool, point_tool: np.ndarray, force_n: float, indentation_m: float, grid: TaxelGrid) -> Patch:
     """The patch on the pad of a contact at point_tool (tool frame) with normal force force_n."""
-    axis = np.asarray(tool.approach_axis, dtype=float)
+    axis, along, across = _pad_axes(tool)
     r = np.asarray(point_tool, dtype=float) - np.asarray(tool.tip_centre_m, dtype=float)
-    across = np.array([0.0, 1.0, 0.0])  # the arm moves in the tool's x-z plane; the pad's v runs along y
-    along = np.cross(across, axis)  # in the arm's plane, perpendicular to the approach axis
     angle = math.atan2(float(r @ along), float(r @ axis))
     radius = contact_radius_m(tool.tip_radius_m, indentation_m)
     u = grid.sheet.length_m / 2 + tool.tip_radius_m * angle
@@ -48,7 +54,6 @@ def pad_patch(tool, point_tool: np.ndarray, force_n: float, indentation_m: float
 
 def normal_from_pad(tool, u_m: float, grid: TaxelGrid) -> np.ndarray:
     """Strategy II on the pad: the contact normal (tool frame, out of the tip) at arc position u."""
-    axis = np.asarray(tool.approach_axis, dtype=float)
-    along = np.cross(np.array([0.0, 1.0, 0.0]), axis)
+    axis, along, _ = _pad_axes(tool)
     angle = (u_m - grid.sheet.length_m / 2) / tool.tip_radius_m
     return math.cos(angle) * axis + math.sin(angle) * along
