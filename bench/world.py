@@ -15,6 +15,7 @@ from bench.controllers.base import Dynamics
 from bench.physics import JointStates, Physics
 from bench.pushes import direction_in_link_frame
 from bench.robot import RobotDescriptor
+from bench.vectors import cross, dot, rotate
 
 
 @dataclass(frozen=True)
@@ -85,16 +86,16 @@ class World:
         poses = self.physics.link_poses(self._frame_links)
         rotations = [_rotation_rows(quaternion) for _, quaternion in poses]
         origins = [poses[i][0] for i in self._joint_frame_index]
-        axes = [_rotate(rotations[i], a) for i, a in zip(self._joint_frame_index, self._axes_local_lists, strict=True)]
+        axes = [rotate(rotations[i], a) for i, a in zip(self._joint_frame_index, self._axes_local_lists, strict=True)]
         link_position = poses[self._link_frame_index][0]
         link_rotation = rotations[self._link_frame_index]
         out = []
         for contact, force_n in pushes:
-            force = _rotate(link_rotation, [force_n * d for d in contact.direction_list])
-            offset = _rotate(link_rotation, contact.point_list)
+            force = rotate(link_rotation, [force_n * d for d in contact.direction_list])
+            offset = rotate(link_rotation, contact.point_list)
             point = [p + o for p, o in zip(link_position, offset, strict=True)]
             tau = [
-                _dot(axis, _cross([p - o for p, o in zip(point, origin, strict=True)], force))
+                dot(axis, cross([p - o for p, o in zip(point, origin, strict=True)], force))
                 for origin, axis in zip(origins, axes, strict=True)
             ]
             out.append((np.array(force), np.array(point), np.array(tau)))
@@ -182,15 +183,3 @@ def _rotation_rows(q: tuple[float, float, float, float]) -> tuple[tuple[float, f
         (2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)),
         (2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)),
     )
-
-
-def _rotate(rows: tuple[tuple[float, float, float], ...], v: list[float]) -> list[float]:
-    return [r[0] * v[0] + r[1] * v[1] + r[2] * v[2] for r in rows]
-
-
-def _cross(a: list[float], b: list[float]) -> list[float]:
-    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-
-
-def _dot(a: list[float], b: list[float]) -> float:
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]

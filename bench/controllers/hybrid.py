@@ -27,11 +27,11 @@ import scipy.linalg
 from pydantic import Field, field_validator
 
 from bench.controllers.base import Command, Controller, ControllerParams, Observation
-from bench.controllers.hybrid_contact import ContactLaw, guard_active, solve_2x2, ts_extras
-from bench.pushes import direction_in_link_frame
+from bench.controllers.hybrid_contact import ContactLaw, guard_active, ts_extras
 from bench.robot import RobotDescriptor
 from bench.sensors.eit_skin import sheet_of
 from bench.sensors.taxels import DEFAULT_TAXEL_PROFILE, TaxelGrid, read_contact
+from bench.vectors import cross, dot
 
 SETTLED_SPEED_RAD_S = 0.01  # after a release, the arm counts as at rest below this joint speed
 LIMIT_ZONE_RAD = 0.05  # within this of a joint limit, motion toward the limit is stopped
@@ -155,20 +155,24 @@ class HybridController(Controller):
             self.command_kind, tau, tau_est_nm=tau_est, reference_rad=self._hold.copy(), extras=dict(self._extras)
         )
 
-    def contact_frame(self, contact, dyn) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Strategy II: (contact point, n, b, Jc) in world coordinates from the pressed cells' centroid."""
+    def contact_frame(self, contact, dyn) -> tuple[list[float], list[float], list[list[float]]]:
+        """Strategy II: (n, b, the columns of Jc), world frame, from the pressed cells' centroid. Plain floats:
+        3-vectors are too small for numpy to pay off on this per-period path."""
         location = self.sheet.start_m + contact.centroid_u_m
-        direction_deg = contact.centroid_v_m / self.sheet.width_m * 360.0  # the side touched -> the push
-        n_local = direction_in_link_frame(direction_deg)
-        point_local = np.array([location, 0.0, 0.0]) - self.robot.link_radius_m * n_local
-        rotation = dyn.link_rotation
-        point = dyn.link_origin_m + rotation @ point_local
-        n = rotation @ n_local
-        axis = rotation[:, 0]
-        b = np.array(
-            [axis[1] * n[2] - axis[2] * n[1], axis[2] * n[0] - axis[0] * n[2], axis[0] * n[1] - axis[1] * n[0]]
-        )
-        return point, n, b, dyn.point_jacobian(point)
+        angle = math.radians((contact.centroid_v_m / self.sheet.width_m * 360.0) % 360.0)  # side touched -> push
+        n_local = (0.0, -math.sin(angle), math.cos(angle))  # bench.pushes.direction_in_link_frame
+        radius = self.robot.link_radius_m
+        r_local = (location, -radius * n_local[1], -radius * n_local[2])  # the contact point on the surface
+        rows = dyn.link_rotation.tolist()
+        n = [row[1] * n_local[1] + row[2] * n_local[2] for row in rows]
+        r = [row[0] * r_local[0] + row[1] * r_local[1] + row[2] * r_local[2] for row in rows]  # from the origin
+        axis = [row[0] for row in rows]
+        b = cross(axis, n)
+        jv, jw = dyn.link_jacobian_v.T.tolist(), dyn.link_jacobian_w.T.tolist()
+        columns = [
+            [v + c for v, c in zip(jv_j, cross(jw_j, r), strict=True)] for jv_j, jw_j in zip(jv, jw, strict=True)
+        ]
+        return n, b, columns  # Jc column j: v_o + w x (p - o) for unit q_j'
 
     def _within_limits(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
         """Safety, as the admittance law's clamping: a joint at its velocity limit is braked back to it,
@@ -190,26 +194,32 @@ class HybridController(Controller):
 
     def _yield(self, q, qd, dyn, contact) -> tuple[np.ndarray, np.ndarray]:
         p = self.params
-        _, n, b, jc = self.contact_frame(contact, dyn)
+        n, b, (c0, c1) = self.contact_frame(contact, dyn)
         if not self._in_contact:
             self._in_contact, self._e_b = True, 0.0
             self._jt_previous = None
         b_n = p.damping_ns_m
         if guard_active(contact, p):  # strategy IV: yield faster along n
             b_n *= p.guard_scale  # and M_d alike: the decay B_d / M_d is unchanged, the final speed F / B_d rises
-        force = contact.force_n * n  # strategy III: the force the person applies, along n
-        jt = np.array([n, b]) @ jc  # task Jacobian [n b]^T Jc
-        v = jt @ qd
+        jt = (dot(n, c0), dot(n, c1), dot(b, c0), dot(b, c1))  # task Jacobian [n b]^T Jc, row-major
+        qd0, qd1 = qd.tolist()
+        v_n, v_b = jt[0] * qd0 + jt[1] * qd1, jt[2] * qd0 + jt[3] * qd1
         # e_b integrates the velocity along the current b: the task frame turns with the link, and a fixed
         # anchor would read the yield along n (a long chord) as an error along b once the link has turned.
         v_final = contact.force_n / b_n  # eq. 7 (F_d = 0): the speed it settles to along n
-        target_n = v_final + (float(v[0]) - v_final) * self._decay_n
-        target_b = self._phi_b[0] * self._e_b + self._phi_b[1] * float(v[1])  # eq. 6 with F_e,b = 0, state at t
-        self._e_b += float(v[1]) / self.rate_hz
-        a = (np.array([target_n, target_b]) - v) * self.rate_hz
+        target_n = v_final + (v_n - v_final) * self._decay_n
+        target_b = self._phi_b[0] * self._e_b + self._phi_b[1] * v_b  # eq. 6 with F_e,b = 0, state at t
+        self._e_b += v_b / self.rate_hz
+        a_n, a_b = (target_n - v_n) * self.rate_hz, (target_b - v_b) * self.rate_hz
         # J_t' q' by a backward difference of J_t over the control period (zero at the contact's start)
-        jt_dot = (jt - self._jt_previous) * self.rate_hz if self._jt_previous is not None else np.zeros_like(jt)
+        if self._jt_previous is not None:
+            d = [(now - before) * self.rate_hz for now, before in zip(jt, self._jt_previous, strict=True)]
+            a_n, a_b = a_n - (d[0] * qd0 + d[1] * qd1), a_b - (d[2] * qd0 + d[3] * qd1)
         self._jt_previous = jt
         lam2 = p.singularity_damping_m**2
-        qdd = jt.T @ solve_2x2(jt @ jt.T + lam2 * np.eye(2), a - jt_dot @ qd)  # damped inverse
-        return qdd, jc.T @ force  # joint accelerations of eqs. 5-8, and Jc^T F_e
+        m00, m01, m11 = jt[0] ** 2 + jt[1] ** 2 + lam2, jt[0] * jt[2] + jt[1] * jt[3], jt[2] ** 2 + jt[3] ** 2 + lam2
+        det = m00 * m11 - m01 * m01  # (J_t J_t^T + lam^2 I) x = a by Cramer's rule: the damped inverse of J_t
+        x0, x1 = (m11 * a_n - m01 * a_b) / det, (m00 * a_b - m01 * a_n) / det
+        qdd = np.array([jt[0] * x0 + jt[2] * x1, jt[1] * x0 + jt[3] * x1])
+        force = contact.force_n  # strategy III: the force the person applies, along n
+        return qdd, np.array([force * jt[0], force * jt[1]])  # eqs. 5-8's q'', and Jc^T F_e = F (n . c_j)
