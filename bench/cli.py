@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import datetime as dt
+import os
 import sys
 from pathlib import Path
 
@@ -65,9 +66,21 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--skin-model", type=Path, help="a trained skin model for `skin` (default: the cached default)")
     _add_execution_arguments(sweep)
 
+    claims = sub.add_parser("claims", help="check the papers' claims over seeds and model variants")
+    claims.add_argument("files", nargs="*", type=Path, help="claims files (default: claims/*.yaml but variants.yaml)")
+    claims.add_argument("--variants", type=Path, help="the variants file (default: claims/variants.yaml)")
+    claims.add_argument("--only-variants", metavar="A,B", help="run these variants of the file only")
+    claims.add_argument(
+        "--skip-training", action="store_true", help="leave out the variants that need a skin model of their own"
+    )
+    claims.add_argument("--seeds", default="0:3", help="seeds: A:B (A to B-1), or A,B,C (default 0:3)")
+    claims.add_argument("--out", type=Path, help="results directory (default: results/claims-<UTC time>)")
+    _add_execution_arguments(claims)
+
     train = sub.add_parser("train-skin", help="the skin's learning stage: record a touch session, fit SOM + LMS")
     train.add_argument("--touches", type=int, default=2000, help="touches in the session (default 2000)")
     train.add_argument("--seed", type=int, default=0)
+    train.add_argument("--workers", type=int, metavar="N", help="session processes (default: one per core)")
     train.add_argument("--out", type=Path, help="model file (default: the cache's default-model file)")
     train.add_argument("--plots", type=Path, help="write the paper's Figs. 6-10 into this directory")
     train.add_argument(
@@ -183,8 +196,17 @@ def _executor(args: argparse.Namespace):
     )
 
 
-def _execute(args: argparse.Namespace, executor, jobs: list, scenarios: list[LoadedScenario], out: Path):
-    """Prepare what runs share, run the jobs into out; the writer, or an exit code (2: no cluster, 130)."""
+def _local_workers(args: argparse.Namespace) -> int:
+    """Processes this machine may use for preparation (a skin model's training session runs here, not on a
+    cluster): --workers or --dask-local if given, else one per core; one with --serial or --gui."""
+    if args.serial or getattr(args, "gui", False):
+        return 1
+    return args.workers or args.dask_local or os.cpu_count() or 1
+
+
+def _execute(args: argparse.Namespace, executor, jobs: list, scenarios, out: Path):
+    """Prepare what runs share, run the jobs into out; the writer, or an exit code (2: no cluster, 130).
+    scenarios: the jobs' scenarios, a list (by name) or a function of the job (claims' variants share names)."""
     from bench.execution import suite
     from bench.execution.prepare import prepare_shared
     from bench.results.writer import ResultsWriter
@@ -192,7 +214,9 @@ def _execute(args: argparse.Namespace, executor, jobs: list, scenarios: list[Loa
     writer = ResultsWriter(out, summary_interval_s=1.0)
     progress = None
     try:
-        prepare_shared(jobs, {s.name: s for s in scenarios})
+        prepare_shared(
+            jobs, scenarios if callable(scenarios) else {s.name: s for s in scenarios}, workers=_local_workers(args)
+        )
         try:
             executor.start()
         except (OSError, TimeoutError) as exc:
@@ -361,12 +385,12 @@ def cmd_train_skin(args: argparse.Namespace) -> int:
     from bench.skin.store import TrainingConfig, default_model_path
     from bench.training.session import record_session, train
 
-    if args.touches < 50 or args.seed < 0:
-        print("touchbench: train-skin: --touches must be >= 50 and --seed >= 0", file=sys.stderr)
+    if args.touches < 50 or args.seed < 0 or (args.workers is not None and args.workers < 1):
+        print("touchbench: train-skin: --touches must be >= 50, --seed >= 0 and --workers >= 1", file=sys.stderr)
         return EXIT_INVALID
     config = TrainingConfig(touches=args.touches, seed=args.seed, torque_source=args.torque_source)
     start = time.perf_counter()
-    model = train(config)
+    model = train(config, workers=args.workers or os.cpu_count() or 1)
     out = args.out or default_model_path(config)
     model.save(out)
     meta = model.metadata
@@ -417,8 +441,57 @@ def cmd_report(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def cmd_claims(args: argparse.Namespace) -> int:
+    from bench.claims import plan as claims_plan
+    from bench.claims import spec as claims_spec
+    from bench.claims import verdicts
+
+    try:
+        seeds: list[int | None] = list(_parse_seeds(args.seeds))
+        executor = _executor(args)
+    except _UsageError as exc:
+        print(f"touchbench: {exc}", file=sys.stderr)
+        return EXIT_INVALID
+    files = args.files or sorted(
+        p for p in claims_spec.CLAIMS_DIR.glob("*.yaml") if p.resolve() != claims_spec.VARIANTS_FILE.resolve()
+    )
+    try:
+        loaded = claims_spec.load_claims(files, controllers.params_for)
+        variants = claims_spec.load_variants(args.variants or claims_spec.VARIANTS_FILE, controllers.params_for)
+        if args.only_variants:
+            wanted = [v.strip() for v in args.only_variants.split(",") if v.strip()]
+            unknown = [v for v in wanted if v not in {x.id for x in variants}]
+            if unknown:
+                accepted = ", ".join(v.id for v in variants)
+                raise _UsageError(f"--only-variants: unknown {', '.join(unknown)} (accepted: {accepted})")
+            variants = [v for v in variants if v.id in wanted]
+        if args.skip_training:
+            variants = [v for v in variants if not v.trains_skin]
+        if not variants:
+            raise _UsageError("no variant left to run")
+        plan = claims_plan.plan(loaded, variants, seeds, controllers.params_for)
+    except InputError as exc:
+        print(str(exc), file=sys.stderr)
+        print(f"touchbench: {len(exc.problems)} problem(s); nothing was run", file=sys.stderr)
+        return EXIT_INVALID
+    except _UsageError as exc:
+        print(f"touchbench: {exc}", file=sys.stderr)
+        return EXIT_INVALID
+    out = args.out or Path("results") / ("claims-" + dt.datetime.now(dt.timezone.utc).strftime("%Y%m%d-%H%M%S"))
+    writer = _execute(args, executor, plan.jobs, lambda job: plan.scenarios[(job.variant, job.scenario_name)], out)
+    if isinstance(writer, int):
+        return writer
+    writer.write_summary()
+    data = verdicts.judge(loaded, variants, plan.names_of, writer.runs, out)
+    json_path, md_path = verdicts.write(data, out)
+    print(verdicts.text_table(data))
+    print(f"claims: {json_path}, {md_path}", file=sys.stderr)
+    return _report_bad(writer.runs, out)
+
+
 COMMANDS = {
     "run": cmd_run,
+    "claims": cmd_claims,
     "sweep": cmd_sweep,
     "validate": cmd_validate,
     "list": cmd_list,

@@ -17,7 +17,7 @@ tool:
   tip_centre_m: [0.03, 0.0, 0.0]           # tool frame (its origin is the F/T sensor)
   tip_radius_m: 0.03                       # ASSUMPTION: the "arc-like" pad's radius of curvature
   approach_axis: [1.0, 0.0, 0.0]           # the tool's x axis points from the sensor to the tip
-  pad:                                     # Weiss DSA 9205: 6 x 14 cells at 3.4 mm (paper II)
-    rows: 6
-    cols: 14
+  pad:                                     # "dsa 91 ... 7 sensor cells" (II): 6 x 12 = 72 cells at 3.4 mm
+    rows: 6                                #   CHOSEN: the count must contain a 7 (the DSA 9205's 84 would read
+    cols: 12                               #   "8"), 6 rows keep the 20.4 mm width; docs/wangli.md
     pitch_m: 0.0034

@@ -43,6 +43,7 @@ BEHAVIOUR_TESTS = (
     "tests/test_ft_sensor.py",
     "tests/test_sweep.py",
     "tests/test_compare.py",
+    "tests/test_claims.py",
 )
 SUITE_TEST = "tests/test_pinned_suite.py"
 
@@ -320,11 +321,11 @@ FAULTS: list[Fault] = [
         "gain = float(np.mean(est_norm / true_norm))",
     ),
     Fault(
-        "apparent-damping-plateau-x2",
+        "plateau-fraction-x2",  # the plateau of apparent damping and of the estimate's plateau
         "metric",
         "bench/scoring/push.py",
-        "plateau = in_push[magnitude[in_push] >= (1.0 - th.plateau_fraction)",
-        "plateau = in_push[magnitude[in_push] >= (1.0 - 2 * th.plateau_fraction)",
+        "return in_push[magnitude[in_push] >= (1.0 - th.plateau_fraction)",
+        "return in_push[magnitude[in_push] >= (1.0 - 2 * th.plateau_fraction)",
     ),
     Fault(
         "training-streams-are-run-streams",
@@ -396,6 +397,73 @@ FAULTS: list[Fault] = [
         "bench/episode/push.py",
         'row[self._slices["tau_meas"]] = self._tau_meas',
         'row[self._slices["tau_true"]] = self._tau_meas',
+    ),
+    # --- the claim kinds and the metrics they read (tests/test_claims.py) ---
+    Fault(
+        "claims-responds-margin-flipped",
+        "claim kind",
+        "bench/claims/kinds.py",
+        "margin = share - claim.share_at_least if",
+        "margin = claim.share_at_least - share if",
+    ),
+    Fault(
+        "claims-faster-than-reversed", "claim kind", "bench/claims/kinds.py", "else theirs - mine", "else mine - theirs"
+    ),
+    Fault(
+        "claims-at-least-at-most-swapped",
+        "claim kind",
+        "bench/claims/kinds.py",
+        'margin = value - claim.value if claim.kind == "at_least" else claim.value - value',
+        'margin = claim.value - value if claim.kind == "at_least" else value - claim.value',
+    ),
+    Fault(
+        "claims-between-ignores-high",
+        "claim kind",
+        "bench/claims/kinds.py",
+        "margin = min(value - claim.low, claim.high - value)",
+        "margin = value - claim.low",
+    ),
+    Fault(
+        "claims-decreasing-with-unsigned",
+        "claim kind",
+        "bench/claims/kinds.py",
+        '(rho if claim.kind == "increasing_with" else -rho)',
+        "rho",
+    ),
+    Fault(
+        "claims-ordering-direction-ignored",
+        "claim kind",
+        "bench/claims/kinds.py",
+        '-steps if claim.direction == "decreasing" else steps',
+        "steps",
+    ),
+    Fault(
+        "claims-ordering-accepts-ties",
+        "claim kind",
+        "bench/claims/kinds.py",
+        "return Outcome(values[0], margin > 0, margin)",
+        "return Outcome(values[0], margin >= 0, margin)",
+    ),
+    Fault(
+        "claims-correlation-best-run",
+        "claim kind",
+        "bench/claims/kinds.py",
+        "rho = statistics.median(rhos)",
+        "rho = max(rhos)",
+    ),
+    Fault(
+        "metric-estimate-plateau-max",
+        "metric",
+        "bench/scoring/push.py",
+        "return float(np.mean(np.linalg.norm(np.nan_to_num(tau_est[plateau]), axis=1)))",
+        "return float(np.max(np.linalg.norm(np.nan_to_num(tau_est[plateau]), axis=1)))",
+    ),
+    Fault(
+        "metric-pad-max-is-mean",
+        "metric",
+        "bench/scoring/contact.py",
+        "out[metric] = float(np.max(values)) if values.size else None",
+        "out[metric] = float(np.mean(values)) if values.size else None",
     ),
 ]
 

@@ -76,7 +76,8 @@ def test_run_of_the_shipped_suite_writes_the_results_contract(suite_run):
         with open(out / run["trace"], newline="") as handle:
             header = next(csv.reader(handle))
         if run["kind"] == "contact":
-            assert header == contact_trace_columns(2, cls.extra_channels)
+            rows, cols = run["contact"]["pad_shape"]
+            assert header == contact_trace_columns(2, cls.extra_channels, rows * cols)
             assert set(run["contact"]) >= set(CONTACT_METRIC_KEYS) and run["contact"]["force_rmse_n"] is not None
             continue
         n_pushes = len(run["pushes"])

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -48,7 +49,8 @@ def settled(trace, after_s: float = 1.5):
 
 
 def test_the_robot_matches_wang_and_li():
-    assert ROBOT.joints == ("joint1", "joint2") and ROBOT.tool.pad.rows * ROBOT.tool.pad.cols == 84
+    # "dsa 91 ... 7 sensor cells" in our copy (digits 0, 2, 4, 5, 6 dropped): a count with a 7, 6 x 12 CHOSEN
+    assert ROBOT.joints == ("joint1", "joint2") and ROBOT.tool.pad.rows * ROBOT.tool.pad.cols == 72
     with World(ROBOT, torque_control=True) as world:
         masses = [world.physics._client.getDynamicsInfo(world.physics._body, i)[0] for i in range(3)]
         assert masses == pytest.approx([1.8, 0.8, 0.10])  # m1, m2 (VI-A), tool (assumed)
@@ -142,25 +144,28 @@ def test_strategy_two_corrects_the_contact_point_on_the_path(write_scenario):
     assert np.mean(np.abs(without["path_error_m"][end])) > 2 * np.mean(np.abs(with_ii["path_error_m"][end]))
 
 
-def test_strategy_three_takes_the_force_from_the_pad(write_scenario):
-    """III feeds back pressures x cell area instead of the F/T force. At 20 N on the soft skin the patch is wider
-    than the pad's 6 rows and every cell saturates, so the pad reads well under half the force. The law's sensed
-    force (its tau_est = J^T F_sensed) follows the pad's reading, and the computed-torque loop then compensates too
-    little force, so the skin gets more than the desired force; the F/T-based loop holds it."""
-    with_iii = run_contact(write_scenario, ts_strategies=["I", "III"], force=20.0)
-    without = run_contact(write_scenario, ts_strategies=["I"], force=20.0)
+def test_strategy_three_measures_the_contact_area_and_the_force_stays_the_ft_sensors(write_scenario):
+    """III: the contact area from the pressed cells (cells x cell area) and the mean pressure F / A with F the F/T
+    sensor's normal force. The force fed back is the F/T sensor's with III and without, so both hold 5 N."""
+    with_iii = run_contact(write_scenario, ts_strategies=["I", "III"])
+    without = run_contact(write_scenario, ts_strategies=["I"])
     late = settled(with_iii)
-    pad, true = with_iii["ts_force_n"][late], with_iii["fn_true_n"][late]
-    assert np.all(pad < 0.6 * true)  # the pad under-reads
-    tau_est = {
-        name: np.hypot(tr["tau1_est"][late], tr["tau2_est"][late]).mean()
-        for name, tr in (("III", with_iii), ("F/T", without))
-    }
-    sensed_ratio = np.mean(pad) / np.mean(without["fn_ft_n"][late])
-    # both include the F/T's tangential force (the same in both), hence the looser match
-    assert tau_est["III"] / tau_est["F/T"] == pytest.approx(sensed_ratio, rel=0.2)
-    assert np.mean(true) > np.mean(without["fn_true_n"][late]) + 0.2
-    np.testing.assert_allclose(without["fn_true_n"][late], 20.0, atol=0.1)
+    pitch = ROBOT.tool.pad.pitch_m
+    np.testing.assert_allclose(with_iii["ts_area_m2"][late], with_iii["ts_pressed_cells"][late] * pitch**2)
+    assert np.all(with_iii["ts_pressed_cells"][late] > 20)
+    mean_pressure = with_iii["ts_mean_pressure_pa"][late]
+    assert np.median(mean_pressure * with_iii["ts_area_m2"][late]) == pytest.approx(5.0, rel=0.05)
+    assert not np.any(without["ts_mean_pressure_pa"])  # without III no area, no mean pressure
+    for trace in (with_iii, without):
+        np.testing.assert_allclose(trace["fn_true_n"][late], 5.0, atol=0.1)
+
+
+def test_strategy_four_acts_on_the_mean_pressure_when_three_gives_it(write_scenario):
+    """With III, IV compares F / A (about 8 kPa at 5 N on the soft skin) with its limit, not the peak cell."""
+    guarded = run_contact(write_scenario, ts_strategies=["I", "III", "IV"], pressure_limit_pa=5000.0)
+    loose = run_contact(write_scenario, ts_strategies=["I", "III", "IV"], pressure_limit_pa=50000.0)
+    assert np.max(guarded["ts_guard"]) == 1.0 and np.max(loose["ts_guard"]) == 0.0
+    assert np.max(guarded["fn_true_n"]) < 0.8 * np.max(loose["fn_true_n"])
 
 
 def test_strategy_four_caps_the_force_under_high_pressure(write_scenario):
@@ -291,8 +296,9 @@ def contact_text(overrides: str, skin: str = "soft") -> str:
 
 
 def test_an_unstable_contact_loop_is_refused_at_validation_and_at_the_episode(write_scenario):
-    """M_d 0.1 kg, B_d 5 N s/m on the soft skin: the sampled loop's spectral radius is 2.7. The scenario is refused
-    naming the field; a run given the same overrides another way fails with the reason instead of running."""
+    """M_d 0.1 kg, B_d 5 N s/m on the soft skin: the sampled loop's spectral radius is 1.8 (the F/T sensor one
+    period late). The scenario is refused naming the field; a run given the same overrides another way fails with
+    the reason instead of running."""
     with pytest.raises(InputError) as info:
         load_scenario(write_scenario(contact_text("{contact_inertia_kg: 0.1, contact_damping_ns_m: 5}")))
     assert "controllers.hybrid.contact_damping_ns_m" in str(info.value) and "unstable" in str(info.value)
@@ -304,23 +310,84 @@ def test_an_unstable_contact_loop_is_refused_at_validation_and_at_the_episode(wr
 
 
 def test_the_stability_check_separates_a_bouncing_law_from_a_settling_one(write_scenario, monkeypatch):
-    """What the refusal prevents: with the check bypassed, the refused set bounces the tool on and off the skin
-    (force swings over 20 N around a 5 N target) and would be recorded ok; an accepted set near the boundary
-    (radius 0.93) settles."""
+    """What the refusal prevents: with the check bypassed, the refused set bounces the tool on and off the skin, and
+    the episode's own guard stops it as an oscillating law (it was recorded ok before either check); an accepted
+    set near the boundary (radius 0.93) settles."""
     from bench.controllers.hybrid import HybridController, HybridParams
     from bench.controllers.hybrid_contact import contact_loop_radius
 
     refused = HybridParams(contact_inertia_kg=0.1, contact_damping_ns_m=5.0)
     accepted = HybridParams(contact_inertia_kg=0.1, contact_damping_ns_m=80.0)
     rate = HybridController.rate_hz
-    assert contact_loop_radius(refused, SKIN_PRESETS["soft"], rate) > 2.0
-    assert contact_loop_radius(accepted, SKIN_PRESETS["soft"], rate) < 0.95
+    assert contact_loop_radius(refused, SKIN_PRESETS["soft"], rate, 1) > 1.5
+    assert contact_loop_radius(accepted, SKIN_PRESETS["soft"], rate, 1) < 0.96
     monkeypatch.setattr(HybridParams, "task_problems", lambda self, scenario: [])
-    swings = {}
+    results = {}
     for name, params in (("refused", refused), ("accepted", accepted)):
         overrides = f"{{contact_inertia_kg: 0.1, contact_damping_ns_m: {params.contact_damping_ns_m}}}"
-        result = run_episode(load_scenario(write_scenario(contact_text(overrides))), "hybrid")
-        assert result.status == "ok"
-        late = result.trace.t > 2.0
-        swings[name] = np.ptp(result.trace["fn_true_n"][late])
-    assert swings["refused"] > 20.0 and swings["accepted"] < 0.1
+        results[name] = run_episode(load_scenario(write_scenario(contact_text(overrides))), "hybrid")
+    assert results["refused"].status == "diverged" and "oscillates" in results["refused"].error
+    assert results["accepted"].status == "ok"
+    late = results["accepted"].trace.t > 2.0
+    assert np.ptp(results["accepted"].trace["fn_true_n"][late]) < 0.1
+
+
+def test_the_episode_stops_a_contact_law_the_loop_model_misses():
+    """The loop check leaves the body's and the arm's dynamics out: on a 20,000 N/m body it passes B_d 1000 (radius
+    0.83) though the force swings by 8 N; the contact task stops such a run as diverged, never ok."""
+    from bench.controllers.hybrid import HybridController, HybridParams
+    from bench.controllers.hybrid_contact import contact_loop_radius
+    from bench.spec.skin_body import SkinBody
+
+    stiff = SkinBody(mass_kg=0.3, damping_ns_m=300.0, stiffness_n_m=20000.0, material="rigid")
+    params = HybridParams(contact_damping_ns_m=1000.0)
+    assert contact_loop_radius(params, stiff, HybridController.rate_hz, 1) < 1.0
+    from bench.spec.scenario import load_scenario_data
+
+    data = {
+        "name": "stiff", "kind": "contact", "duration": 3.0, "skin": stiff.model_dump(mode="json"),
+        "task": {"desired_force_n": 5.0, "path_length_m": 0.0},
+        "controllers": {"hybrid": {"contact_damping_ns_m": 1000.0}},
+    }  # fmt: skip
+    scenario = load_scenario_data(data, {(): (1, 1)}, Path("<stiff>"))
+    result = run_episode(scenario, "hybrid")
+    assert result.status == "diverged" and "oscillates" in result.error
+
+
+@pytest.mark.parametrize(
+    ("surface", "material", "expected"),
+    [
+        ("flat", "skin", math.sqrt(0.03 * 0.005)),
+        ("convex", "skin", math.sqrt(1 / (1 / 0.03 + 1 / 0.04) * 0.005)),
+        ("concave", "skin", math.sqrt(1 / (1 / 0.03 - 1 / 0.06) * 0.005)),
+        ("flat", "rigid", (3 * 5.0 * 0.03 / (4 * 1.0e6 / 0.75)) ** (1 / 3)),
+        ("convex", "rigid", (3 * 5.0 * (1 / (1 / 0.03 + 1 / 0.04)) / (4 * 1.0e6 / 0.75)) ** (1 / 3)),
+    ],
+)
+def test_the_patch_follows_hertz_on_each_surface_and_material(surface, material, expected):
+    """Skin: sqrt(R_eff delta); rigid: (3 F R_eff / (4 E*))^(1/3), E* the pad's (1 MPa, nu 0.5); 1/R_eff = 1/R_tip
+    +- 1/R_surface (convex +, concave -). At 5 N and 5 mm: convex smallest, concave largest."""
+    from bench.sensors.pad import patch_radius_m
+    from bench.spec.skin_body import SkinBody
+
+    radius = {"flat": None, "convex": 0.04, "concave": 0.06}[surface]
+    body = SkinBody(mass_kg=0.1, damping_ns_m=40.0, stiffness_n_m=600.0, surface=surface, radius_m=radius,
+                    material=material)  # fmt: skip
+    assert patch_radius_m(0.03, body, 0.005, 5.0) == pytest.approx(expected, rel=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("skin", "field", "message"),
+    [
+        ("{mass_kg: 0.1, damping_ns_m: 40, stiffness_n_m: 600, surface: concave, radius_m: 0.02}", "skin.radius_m",
+         "cannot take the 0.03 m tip"),
+        ("{mass_kg: 0.1, damping_ns_m: 40, stiffness_n_m: 600, surface: flat, radius_m: 0.02}", "skin",
+         "a flat surface has no radius"),
+        ("{mass_kg: 0.1, damping_ns_m: 40, stiffness_n_m: 600, surface: convex}", "skin", "needs its radius"),
+        ("{mass_kg: 0.1, damping_ns_m: 40, stiffness_n_m: 600, material: glass}", "skin.material", "'skin'"),
+    ],
+)  # fmt: skip
+def test_bad_surfaces_name_the_field(write_scenario, skin, field, message):
+    with pytest.raises(InputError) as info:
+        load_scenario(write_scenario(f"kind: contact\nduration: 2.0\nskin: {skin}\n"))
+    assert field in str(info.value) and message in str(info.value), str(info.value)

@@ -39,6 +39,7 @@ STAGES = {
     "bench.execution": 12,
     "bench.executor": 12,  # kept for compatibility: re-exports bench.execution
     "bench.analysis": 13,
+    "bench.claims": 13,
     "bench.reporting": 13,
     "bench.testing": 13,
     "bench.cli": 14,

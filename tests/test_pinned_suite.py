@@ -55,6 +55,8 @@ def test_the_docs_tables_are_the_baselines():
     found = {}
     for doc in DOCS:
         for name, block in marked_blocks(doc.read_text(encoding="utf-8")).items():
+            if name == "verdicts":  # docs/claims.md's, not the baseline's (tests/test_claims_doc.py)
+                continue
             found[(doc.name, name)] = block
             assert block == tables[name] + "\n", f"{doc.name}: table {name} is not the baseline's"
     assert ("README.md", "summary") in found and ("wangli.md", "contact") in found

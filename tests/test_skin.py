@@ -167,6 +167,17 @@ def test_training_is_deterministic_for_a_seed():
     assert not np.array_equal(first.som.weights_, other.som.weights_)
 
 
+def test_the_session_recorded_on_two_processes_is_the_serial_one_bit_for_bit():
+    """Training uses every worker: the chunks are independent, so the recording does not depend on how many."""
+    import dataclasses
+
+    config = TrainingConfig(touches=100, seed=5)
+    serial, parallel = record_session(config), record_session(config, workers=2)
+    for field in dataclasses.fields(serial):
+        np.testing.assert_array_equal(getattr(serial, field.name), getattr(parallel, field.name))
+    assert len(set(serial.touch[serial.touch >= 0])) > 50  # both chunks are in it
+
+
 def test_a_skin_run_records_its_model(tmp_path):
     """The run record names the model file and its training errors (the report's learning figures)."""
     from bench.episode.run import run_episode

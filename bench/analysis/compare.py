@@ -43,7 +43,7 @@ KNOWN_METRICS = (*PUSH_NUMBER_METRICS, *RUN_NUMBER_METRICS, *CONTACT_METRICS)
 
 REGRESSION, WITHIN, IMPROVED, NOT_CHECKED = "REGRESSION", "within bound", "improved", "not checked"
 
-RunKey = tuple[str, str, int]  # (scenario, controller, seed)
+RunKey = tuple[str, str, int, str | None]  # (scenario, controller, seed, claims variant or None)
 
 
 class CompareInputError(ValueError):
@@ -124,7 +124,7 @@ def _check_run(run: Any, where: str) -> None:
 
 
 def run_key(run: Mapping[str, Any]) -> RunKey:
-    return (run["scenario"], run["controller"], run["seed"])
+    return (run["scenario"], run["controller"], run["seed"], run.get("variant"))
 
 
 def load_runs(path: Path) -> dict[RunKey, dict[str, Any]]:
@@ -288,7 +288,7 @@ def compare(
     changes: list[Change] = []
     one_sided: list[OneSided] = []
     compared = 0
-    for key in sorted(base.keys() | new.keys()):
+    for key in sorted(base.keys() | new.keys(), key=lambda k: (*k[:3], k[3] or "")):  # variant None sorts first
         if key not in new:
             one_sided.append(OneSided("BASE", key, None))
         elif key not in base:
@@ -301,7 +301,7 @@ def compare(
     order = {"status": -1, **{b.metric: i for i, b in enumerate(bounds)}}
 
     def sort_key(c: Change) -> tuple:
-        return (c.verdict != REGRESSION, c.run, -1 if c.push is None else c.push, order[c.metric])
+        return (c.verdict != REGRESSION, *c.run[:3], c.run[3] or "", -1 if c.push is None else c.push, order[c.metric])
 
     return Comparison(tuple(sorted(changes, key=sort_key)), tuple(one_sided), compared, bounds)
 
@@ -313,8 +313,13 @@ def exit_code(comparison: Comparison, *, allow_missing: bool = False) -> int:
     return EXIT_REGRESSION if comparison.regressions else EXIT_PASS
 
 
+def _scenario_text(key: RunKey) -> str:
+    """The scenario, with the claims variant it ran under, if any."""
+    return key[0] if key[3] is None else f"{key[0]} (variant {key[3]})"
+
+
 def _run_text(key: RunKey) -> str:
-    return f"{key[0]} / {key[1]} / seed {key[2]}"
+    return f"{_scenario_text(key)} / {key[1]} / seed {key[2]}"
 
 
 def _cell(value: Any) -> str:
@@ -345,7 +350,7 @@ def markdown(comparison: Comparison, base_label: str, new_label: str, *, allow_m
         for c in comparison.changes:
             verdict = f"**{c.verdict}**" if c.verdict == REGRESSION else c.verdict
             push = "run" if c.push is None else str(c.push)
-            cells = [*c.run, push, c.metric, c.base, c.new, c.change, c.bound]
+            cells = [_scenario_text(c.run), c.run[1], c.run[2], push, c.metric, c.base, c.new, c.change, c.bound]
             lines.append("| " + " | ".join(_cell(v) for v in cells) + f" | {verdict} |")
     else:
         lines.append("No bounded metric changed.")

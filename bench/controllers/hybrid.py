@@ -33,6 +33,7 @@ from bench.sensors.contact import sheet_of
 from bench.sensors.taxels import DEFAULT_TAXEL_PROFILE, TaxelGrid, read_contact
 from bench.spec.kinds import CONTACT, PUSH
 from bench.spec.robot import RobotDescriptor
+from bench.spec.sensors import PAD_PROFILE, resolve_profile
 from bench.spec.skin_body import resolve_skin
 from bench.util.vectors import cross, dot
 
@@ -73,13 +74,16 @@ class HybridParams(ControllerParams):
         read each period) must be stable on the scenario's skin (bench.controllers.hybrid_contact)."""
         if scenario.kind != CONTACT:
             return []
-        radius = contact_loop_radius(self, resolve_skin(scenario.skin), HybridController.rate_hz)
+        rate = HybridController.rate_hz
+        delay = round(resolve_profile("ft", scenario.sensors.ft).delay_s * rate)
+        radius = contact_loop_radius(self, resolve_skin(scenario.skin), rate, delay)
         if radius < 1.0:
             return []
         message = (
             f"with contact_inertia_kg {self.contact_inertia_kg:g} and contact_damping_ns_m "
             f"{self.contact_damping_ns_m:g} the sampled contact loop on this skin is unstable (spectral radius "
-            f"{radius:.2f} >= 1 at {HybridController.rate_hz:g} Hz): raise the damping or the inertia"
+            f"{radius:.2f} >= 1 at {rate:g} Hz with the F/T sensor's {delay} period(s) of delay): raise the damping "
+            "or the inertia"
         )
         return [("contact_damping_ns_m", message)]
 
@@ -98,7 +102,10 @@ class HybridController(Controller):
     scenario_kinds = frozenset({PUSH, CONTACT})
     Params = HybridParams
     rate_hz = 100.0  # the taxel frame rate: a frame per period (eqs. 6-7 discretised exactly: no faster rate needed)
-    extra_channels = ("ts_contact", "ts_pressed_cells", "ts_voltage_sum_v", "ts_force_n", "ts_guard")
+    extra_channels = (
+        "ts_contact", "ts_pressed_cells", "ts_area_m2", "ts_mean_pressure_pa", "ts_voltage_sum_v", "ts_force_n",
+        "ts_guard",
+    )  # fmt: skip
 
     def __init__(self, robot: RobotDescriptor, params: HybridParams | None = None, **kwargs):
         super().__init__(robot, params, **kwargs)
@@ -161,7 +168,7 @@ class HybridController(Controller):
             observation = dataclasses.replace(observation, dynamics=self._modelled(observation.dynamics))
         if observation.task is not None:  # a contact task (bench.controllers.hybrid_contact)
             if self._contact_law is None:
-                pad = self.sensor_profiles.get("pad", DEFAULT_TAXEL_PROFILE)
+                pad = self.sensor_profiles.get("pad", PAD_PROFILE)
                 self._contact_law = ContactLaw(self.robot, self.params, self.rate_hz, pad)
             tau, tau_est, q_desired = self._contact_law.step(observation)
             extras = dict(self._contact_law.extras)

@@ -14,10 +14,12 @@ Tactile-sensing strategies (Table I), each switchable as in the paper's with/wit
   the start on the F/T reading alone, and the tool hits the skin at the speed the force error drives it to.
 - II contact point and normal from the pressed cells' centroid on the arc-like pad; without II the contact
   is taken on the tool's approach axis and the normal is the task's nominal one.
-- III the contact force from pressures x cell area (the paper's "contact area from the number of cells");
-  without III the F/T sensor's normal force.
-- IV large-pressure guard: while any cell exceeds the limit, the desired force is scaled down (the force
-  is capped).
+- III the contact area from the number of pressed cells (the paper's "to know the contact area from the number
+  of tactile sensing cells"), A = cells x cell area, and the mean pressure F / A with F the F/T sensor's
+  normal force. The force fed back is the F/T sensor's, with TS and without (as in the paper: both runs of
+  Exp. I plot the force sensor's reading).
+- IV large-pressure guard: while the pressure exceeds the limit, the desired force is scaled down (the force
+  is capped). The pressure is III's mean pressure when III is on, else the highest cell's.
 """
 
 from __future__ import annotations
@@ -75,11 +77,10 @@ class ContactLaw:
         jt = np.vstack([n, t_dir]) @ jc
         v = jt @ qd
         force_world = dyn.link_rotation @ observation.ft_wrench[:3]
-        f_normal = float(-(force_world @ n))  # the skin pushes back against n
-        if "III" in self.strategies and touching:
-            f_normal = contact.force_n
+        f_normal = float(-(force_world @ n))  # the skin pushes back against n: the F/T sensor's, always
         f_tangential = float(force_world @ t_dir)
-        guard = guard_active(contact, p)
+        mean_pressure = f_normal / contact.area_m2 if touching and "III" in self.strategies else None
+        guard = guard_active(contact, p, mean_pressure)
         f_desired = ref.force_n * (p.guard_scale if guard else 1.0)
         b_d = p.contact_damping_ns_m
         if "I" in self.strategies and not touching:
@@ -100,7 +101,7 @@ class ContactLaw:
         f_env = -f_normal_used * n + f_tangential * t_dir  # the sensed force of the skin on the tool
         tau_est = jc.T @ f_env
         tau = dyn.mass_matrix @ qdd + dyn.bias_nm - tau_est  # eq. 9
-        self.extras = ts_extras(contact, guard)
+        self.extras = ts_extras(contact, guard, mean_pressure)
         q_desired = q + np.linalg.lstsq(jc[[0, 2]], ref.point_m[[0, 2]] - point[[0, 2]], rcond=None)[0]
         return tau, tau_est, q_desired
 
@@ -117,15 +118,24 @@ class ContactLaw:
         return centre + self.tool.tip_radius_m * n, n
 
 
-def contact_loop_radius(params, skin, rate_hz: float) -> float:
+def contact_loop_radius(params, skin, rate_hz: float, delay_samples: int = 0) -> float:
     """The spectral radius of the sampled contact loop along the normal: eq. 7 held over each period by its
-    zero-order-hold solution, v -> (F_d - F) / B_d with decay exp(-B_d dt / M_d), the skin's force F = K_k x +
-    D_k x' read at the period's start (its mass and the arm's tracking error left out). At least 1: the loop
-    rings up. An explicit step fails earlier (B_d dt / M_d > 2); this is what remains with the exact one."""
+    zero-order-hold solution, v -> (F_d - F) / B_d with decay a = exp(-B_d dt / M_d), the skin's force F = K_k x +
+    D_k x' as the F/T sensor read it delay_samples periods ago (the skin's mass and the arm's tracking error left
+    out). At least 1: the loop rings up. An explicit step fails earlier (B_d dt / M_d > 2); this is what remains
+    with the exact one. State: (x, v) now and at each delayed period; x' = x + g v + (dt - g) u, v' = a v +
+    (1 - a) u, with u = -(K_k x_d + D_k v_d) / B_d the final speed of the delayed force and g = (1 - a) M_d / B_d."""
     m, b, dt = params.contact_inertia_kg, params.contact_damping_ns_m, 1.0 / rate_hz
     a = math.exp(-b * dt / m)
     cx, cv, g = -skin.stiffness_n_m / b, -skin.damping_ns_m / b, (1.0 - a) * m / b
-    loop = np.array([[1.0 + dt * cx - g * cx, dt * cv + g * (1.0 - cv)], [(1.0 - a) * cx, a + (1.0 - a) * cv]])
+    n = 2 * (delay_samples + 1)
+    loop = np.zeros((n, n))
+    loop[0, :2] = [1.0, g]
+    loop[1, :2] = [0.0, a]
+    loop[0, n - 2 : n] += [(dt - g) * cx, (dt - g) * cv]  # the force of delay_samples periods ago
+    loop[1, n - 2 : n] += [(1.0 - a) * cx, (1.0 - a) * cv]
+    for i in range(2, n):  # shift the history
+        loop[i, i - 2] = 1.0
     return float(np.max(np.abs(np.linalg.eigvals(loop))))
 
 
@@ -137,21 +147,22 @@ def solve_2x2(m: np.ndarray, y: np.ndarray) -> np.ndarray:
     return np.array([(d * y0 - b * y1) / det, (a * y1 - c * y0) / det])
 
 
-def guard_active(contact, params) -> bool:
-    """Strategy IV: IV in use and some cell of the latest frame over the pressure limit."""
-    return bool(
-        contact is not None
-        and contact.detected
-        and "IV" in params.ts_strategies
-        and contact.max_pressure_pa > params.pressure_limit_pa
-    )
+def guard_active(contact, params, mean_pressure_pa: float | None = None) -> bool:
+    """Strategy IV: IV in use and the pressure over its limit: III's mean pressure if given, else the highest cell's
+    of the latest frame."""
+    if contact is None or not contact.detected or "IV" not in params.ts_strategies:
+        return False
+    pressure = contact.max_pressure_pa if mean_pressure_pa is None else mean_pressure_pa
+    return bool(pressure > params.pressure_limit_pa)
 
 
-def ts_extras(contact, guard: bool) -> dict[str, float]:
+def ts_extras(contact, guard: bool, mean_pressure_pa: float | None = None) -> dict[str, float]:
     """`hybrid`'s trace channels from the latest taxel reading (None before the first frame)."""
     return {
         "ts_contact": float(bool(contact is not None and contact.detected)),
         "ts_pressed_cells": float(contact.n_pressed if contact else 0),
+        "ts_area_m2": float(contact.area_m2 if contact else 0.0),
+        "ts_mean_pressure_pa": float(mean_pressure_pa if mean_pressure_pa is not None else 0.0),
         "ts_voltage_sum_v": float(contact.voltage_sum_v if contact else 0.0),
         "ts_force_n": float(contact.force_n if contact else 0.0),
         "ts_guard": float(guard),

@@ -10,7 +10,7 @@ held between frames, drives the same admittance law (M, D, K) as `admittance`.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from pydantic import Field
@@ -18,7 +18,7 @@ from pydantic import Field
 from bench.controllers.admittance import AdmittanceDynamicsParams
 from bench.controllers.base import Command, Controller, Observation
 from bench.skin.model import combined, winner_take_all
-from bench.skin.store import load_skin_model, resolved_model_path
+from bench.skin.store import TrainingConfig, load_skin_model, resolved_model_path, training_for
 from bench.spec.robot import RobotDescriptor
 from bench.spec.sensors import DEFAULT_SKIN_PROFILE
 
@@ -26,6 +26,21 @@ from bench.spec.sensors import DEFAULT_SKIN_PROFILE
 class SkinParams(AdmittanceDynamicsParams):
     combine: bool = Field(False, description="combine the four neurons instead of winner-take-all")
     model_path: str | None = Field(None, description="a trained model file (default: the cached default model)")
+    training_torque: Literal["jaco", "run"] = Field(
+        "jaco",
+        description="the torque sensor the default model learned from: the `jaco` profile, or the run's own (a "
+        "variant whose torque sensor differs, e.g. pugach-sensor-deadzone, trains its own model)",
+    )
+
+
+def skin_training(params: SkinParams, sensor_profiles) -> TrainingConfig:
+    """The training whose model a run of these parameters and sensors loads."""
+    return training_for(sensor_profiles.get("torque") if params.training_torque == "run" else None)
+
+
+def skin_model_training(params: SkinParams, sensor_profiles) -> TrainingConfig | None:
+    """The default model a run needs prepared (None: it names its own model file)."""
+    return None if params.model_path is not None else skin_training(params, sensor_profiles)
 
 
 class SkinController(Controller):
@@ -34,12 +49,14 @@ class SkinController(Controller):
     observations = frozenset({"joint_state", "eit_skin"})
     Params = SkinParams
     extra_channels = ("skin_touch", "skin_winner", "lms1", "lms2", "lms3", "lms4")
+    skin_model_training = staticmethod(skin_model_training)  # what bench.execution.prepare trains before runs
 
     def __init__(self, robot: RobotDescriptor, params: SkinParams | None = None, **kwargs):
         super().__init__(robot, params, **kwargs)
         skin = self.sensor_profiles.get("skin", DEFAULT_SKIN_PROFILE)  # the model must be the run's skin's
-        self.model = load_skin_model(self.params.model_path, skin)
-        self.model_path = resolved_model_path(self.params.model_path, skin)
+        training = skin_training(self.params, self.sensor_profiles)
+        self.model = load_skin_model(self.params.model_path, skin, training)
+        self.model_path = resolved_model_path(self.params.model_path, skin, training)
         self.law = self.params.law(robot, self.rate_hz)
 
     def describe(self) -> dict[str, Any]:

@@ -8,11 +8,13 @@ and pad channels are nan where the controller declared no such sensor.
 
 from __future__ import annotations
 
+from collections import deque
 from collections.abc import Mapping
 from typing import ClassVar
 
 import numpy as np
 
+from bench.episode.guards import Diverged
 from bench.episode.loop import Task
 from bench.sensors.pad import pad_grid, pad_patch
 from bench.sim.contact_world import PATH_DIRECTION, SURFACE_NORMAL_UP, ContactWorld
@@ -23,6 +25,13 @@ from bench.spec.contact import ContactPlan
 from bench.spec.skin_body import resolve_skin
 
 TOUCH_FORCE_N = 0.1  # below this normal force the pad sees no patch (numerical contact chatter)
+# A contact law that oscillates is a failed run, not a result (the stability check at validation is a necessary
+# condition only: it leaves the body's and the arm's own dynamics out). Judged after the first contact has had
+# OSCILLATION_SETTLE_S to settle: over any OSCILLATION_WINDOW_S, the true force's error from the desired force
+# swinging (max - min) by more than the desired force itself, at least OSCILLATION_MIN_N.
+OSCILLATION_SETTLE_S = 1.0
+OSCILLATION_WINDOW_S = 0.5
+OSCILLATION_MIN_N = 1.0
 
 
 class ContactTask(Task):
@@ -36,12 +45,15 @@ class ContactTask(Task):
         spec = scenario.spec
         self.tool = self.robot.tool
         self.grid = pad_grid(self.tool.pad)
-        names = contact_trace_columns(self.robot.dof, controller.extra_channels)
+        cells = self.grid.n_cells if "taxels" in self.observations else 0
+        names = contact_trace_columns(self.robot.dof, controller.extra_channels, cells)
         self.trace = Trace.allocate(names, self.n_samples)
         self._column = {name: i for i, name in enumerate(names)}
+        self._pad_columns = slice(len(names) - cells, len(names)) if cells else None
+        self.skin_body = resolve_skin(spec.skin)
         self.world = ContactWorld(
             self.robot,
-            resolve_skin(spec.skin),
+            self.skin_body,
             approach_gap_m=spec.task.approach_gap_m,
             path_length_m=spec.task.path_length_m,
             gui=self.gui,
@@ -57,6 +69,8 @@ class ContactTask(Task):
         self._wants_task = "task" in self.observations
         self.plan = ContactPlan(spec.task, self.world.path_start_m, PATH_DIRECTION, -SURFACE_NORMAL_UP)
         self._now: tuple = ()
+        self._first_contact_s: float | None = None
+        self._errors: deque[float] = deque(maxlen=max(2, round(OSCILLATION_WINDOW_S * controller.rate_hz)))
 
     def observe(self, k: int, t: float, state: JointStates) -> Observation:
         world = self.world
@@ -66,7 +80,9 @@ class ContactTask(Task):
         patch = None
         if truth.normal_force_n >= TOUCH_FORCE_N:
             point_tool = rotation.T @ (truth.point_m - origin)
-            patch = pad_patch(self.tool, point_tool, truth.normal_force_n, truth.indentation_m, self.grid)
+            patch = pad_patch(
+                self.tool, point_tool, truth.normal_force_n, truth.indentation_m, self.grid, self.skin_body
+            )
         frame, frame_new = (
             self.pad.read(t, [patch] if patch is not None else []) if self.pad is not None else (None, False)
         )
@@ -86,8 +102,29 @@ class ContactTask(Task):
     def apply(self, command: Command, state: JointStates) -> None:
         self.world.command_torques(command.values)
 
+    def _check_oscillation(self, t: float, error_n: float, desired_n: float, touching: bool) -> None:
+        """Raise Diverged when the force law oscillates (see OSCILLATION_SETTLE_S)."""
+        if self._first_contact_s is None:
+            if not touching:
+                return
+            self._first_contact_s = t
+        if t - self._first_contact_s < OSCILLATION_SETTLE_S:
+            return
+        self._errors.append(error_n)
+        if len(self._errors) < self._errors.maxlen:
+            return
+        swing = max(self._errors) - min(self._errors)
+        if swing > max(desired_n, OSCILLATION_MIN_N):
+            raise Diverged(
+                f"the contact force law oscillates: the normal force's error swings {swing:.1f} N within "
+                f"{OSCILLATION_WINDOW_S:g} s around a desired {desired_n:g} N, at t = {t:.2f} s"
+            )
+
     def record(self, k: int, t: float, state: JointStates, command: Command) -> None:
         truth, wrench, rotation, reference, frame, patch = self._now
+        self._check_oscillation(
+            t, truth.normal_force_n - reference.force_n, reference.force_n, truth.normal_force_n >= TOUCH_FORCE_N
+        )
         dof = self.robot.dof
         row = {"t": t, "fd_n": reference.force_n, "fn_true_n": truth.normal_force_n}
         applied = self.world.applied_torques_nm
@@ -114,10 +151,13 @@ class ContactTask(Task):
             pressed = frame > self.pad.profile.press_threshold_v
             row["pad_pressed_cells"] = float(np.count_nonzero(pressed))
             row["pad_voltage_sum_v"] = float(frame[pressed].sum())
+            row["pad_max_cell_v"] = float(frame.max()) if frame.size else 0.0
         row.update(command.extras)
         values = self.trace.rows[k]
         for name, value in row.items():
             values[self._column[name]] = value
+        if frame is not None and self._pad_columns is not None:
+            values[self._pad_columns] = frame
 
     def advance(self, k: int) -> None:
         self.world.advance_contact(self.substeps)

@@ -4,6 +4,7 @@ raised or returned an invalid command (ControllerFailed)."""
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 from bench.sim.interface import Command
 
@@ -30,14 +31,15 @@ class StateGuard:
         self.upper = [lim.upper_rad + LIMIT_MARGIN_RAD for lim in robot.limits]
         self.speed_cap = [SPEED_FACTOR * lim.velocity_rad_s for lim in robot.limits]
 
-    def __call__(self, state, t: float, *, speed_excused: bool = False) -> None:
+    def __call__(self, state, t: float, *, speed_excused: Callable[[], bool] | None = None) -> None:
+        """Raise Diverged if the state left the envelope; speed_excused is asked only of a joint over its cap."""
         for j, (q, qd) in enumerate(zip(state.q_rad.tolist(), state.qdot_rad_s.tolist(), strict=True)):
             name = self.names[j]
             if not (math.isfinite(q) and math.isfinite(qd)):
                 raise Diverged(f"non-finite state of joint {name} at t = {t:.2f} s")
             if not self.lower[j] <= q <= self.upper[j]:
                 raise Diverged(f"joint {name} at {q:.3f} rad, beyond its limits, at t = {t:.2f} s")
-            if abs(qd) > self.speed_cap[j] and not speed_excused:
+            if abs(qd) > self.speed_cap[j] and not (speed_excused is not None and speed_excused()):
                 raise Diverged(
                     f"joint {name} at {qd:.2f} rad/s, over {SPEED_FACTOR:g}x its speed limit, at t = {t:.2f} s"
                 )

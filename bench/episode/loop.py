@@ -158,7 +158,7 @@ class Episode:
         task, controller = self.task, self.controller
         t = k / controller.rate_hz
         state = task.world.joint_states()
-        self._guard(state, t, speed_excused=task.speed_excused(state))
+        self._guard(state, t, speed_excused=lambda: task.speed_excused(state))
         observation = task.observe(k, t, state)
         try:
             command = controller.step(t, observation)
@@ -176,7 +176,7 @@ class Episode:
             self.step()
         final_t = self.n_samples / self.controller.rate_hz
         state = self.task.world.joint_states()
-        self._guard(state, final_t, speed_excused=self.task.speed_excused(state))
+        self._guard(state, final_t, speed_excused=lambda: self.task.speed_excused(state))
 
     def close(self) -> None:
         self.task.close()

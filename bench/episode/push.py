@@ -115,6 +115,8 @@ class PushTask(Task):
         self._patches: list[tuple[int, Patch]] = []
         self._effort = [SATURATION_SHARE * lim.effort_nm for lim in self.robot.limits]
         self._effort_limit = [lim.effort_nm for lim in self.robot.limits]  # a push beyond it no motor can hold
+        self._least_effort = min(self._effort)
+        self._any_saturated = False
         self._speed_cap = [lim.velocity_rad_s for lim in self.robot.limits]
         self._saturated = [0] * self.robot.dof  # consecutive samples each joint's motor was overpowered
         self._coasting = False  # overpowered, until every joint is back under its speed limit
@@ -216,7 +218,7 @@ class PushTask(Task):
             motor = state.applied_torque_nm  # the velocity motor's torque, as PyBullet applied it
             row[self._slices["q_ref"]] = command.values
         row[self._slices["tau_motor"]] = motor
-        self._tau_push = row[self._slices["tau_true"]].copy() if active else None  # what drives the next period
+        self._tau_push = row[self._slices["tau_true"]] if active else None  # a view: what drives the next period
         self._track_overpowering(motor, state.qdot_rad_s, self._tau_push)
         if self._tau_meas is not None:
             row[self._slices["tau_meas"]] = self._tau_meas
@@ -231,22 +233,35 @@ class PushTask(Task):
         (which no command could hold, e.g. while a torque controller has not sensed it yet); from then until every
         joint is back under its speed limit the state guard lets its speed pass (the person overpowers the arm: an
         outcome, not a blown-up simulation). The `overpowered` metric counts the motor's saturation only."""
-        for j, (tau, qd) in enumerate(zip(motor.tolist(), qdot.tolist(), strict=True)):
-            driven = tau_push is not None and qd * float(tau_push[j]) > 0.0
-            self._saturated[j] = self._saturated[j] + 1 if driven and abs(tau) >= self._effort[j] else 0
-        unholdable = tau_push is not None and any(
-            qd * float(drive) > 0.0 and abs(float(drive)) >= limit
-            for qd, drive, limit in zip(qdot.tolist(), tau_push, self._effort_limit, strict=True)
-        )
-        if max(self._saturated) >= SATURATED_SAMPLES or unholdable:
+        motor_list = motor.tolist()
+        if tau_push is None or max(map(abs, motor_list)) < self._least_effort:  # the usual sample: nothing to count
+            if self._any_saturated:
+                self._saturated = [0] * len(motor_list)
+                self._any_saturated = False
+            unholdable = tau_push is not None and self._unholdable(qdot.tolist(), tau_push.tolist())
+        else:
+            qd_list, drive_list = qdot.tolist(), tau_push.tolist()
+            for j, (tau, qd, drive) in enumerate(zip(motor_list, qd_list, drive_list, strict=True)):
+                driven = qd * drive > 0.0
+                self._saturated[j] = self._saturated[j] + 1 if driven and abs(tau) >= self._effort[j] else 0
+            self._any_saturated = max(self._saturated) > 0
+            unholdable = self._unholdable(qd_list, drive_list)
+        if unholdable or (self._any_saturated and max(self._saturated) >= SATURATED_SAMPLES):
             self._coasting = True
         elif self._coasting and all(abs(qd) <= cap for qd, cap in zip(qdot.tolist(), self._speed_cap, strict=True)):
             self._coasting = False
 
+    def _unholdable(self, qdot: list[float], tau_push: list[float]) -> bool:
+        """Some joint driven by a push torque beyond its motor's effort limit, moving with it."""
+        return any(
+            qd * drive > 0.0 and abs(drive) >= limit
+            for qd, drive, limit in zip(qdot, tau_push, self._effort_limit, strict=True)
+        )
+
     def speed_excused(self, state: JointStates) -> bool:
-        """Overpowered (coasting), or becoming so: some joint's motor saturated now while the push of the last
-        period drives that joint the way it moves. A stretch that does not reach SATURATED_SAMPLES ends the
-        excuse, and a joint still too fast then is a blown-up simulation."""
+        """Asked only when a joint is over the guard's cap: overpowered (coasting), or becoming so, some joint's
+        motor saturated now while the push of the last period drives that joint the way it moves. A stretch that
+        does not reach SATURATED_SAMPLES ends the excuse, and a joint still too fast then is a blown-up run."""
         if self._coasting:
             return True
         if self._tau_push is None:

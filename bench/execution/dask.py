@@ -6,8 +6,8 @@ from collections.abc import Iterable, Sequence
 from typing import Any
 
 from bench.execution.jobs import OnDone, RunJob, RunOutcome, crashed_outcome, execute
-from bench.execution.local import single_threaded_numerics
 from bench.util.stdio import stdout_to_stderr
+from bench.util.threads import single_threaded_numerics
 
 
 def _dask_execute(job: RunJob) -> RunOutcome:

@@ -41,6 +41,7 @@ class RunJob:
     controller_name: str = ""  # the registered name ("": the label is the name)
     label_overrides: Mapping[str, Any] = field(default_factory=dict)  # the label's, applied last
     kind: str = DEFAULT_KIND  # the scenario's kind, for the record of a run whose scenario cannot be reloaded
+    variant: str | None = None  # the claims variant it runs under (bench.claims), None for an ordinary run
 
     @property
     def name(self) -> str:
@@ -74,6 +75,8 @@ def make_jobs(
     options: Mapping[str, Mapping[str, Any]] | None = None,
     texts: Mapping[str, str] | None = None,
     gui: bool = False,
+    variant: str | None = None,
+    first_index: int = 0,
 ) -> list[RunJob]:
     """Every scenario with every seed (None: the scenario's own) and every controller label, in that order.
 
@@ -88,7 +91,7 @@ def make_jobs(
                 cls = controllers.get(choice.name)
                 builtin = cls.__module__.startswith("bench.")
                 job = RunJob(
-                    index=len(jobs),
+                    index=first_index + len(jobs),
                     scenario_name=scenario.name,
                     scenario_file=str(scenario.path),
                     scenario_text=(texts or {}).get(scenario.name),
@@ -101,8 +104,9 @@ def make_jobs(
                     controller_name=choice.name,
                     label_overrides=choice.overrides,
                     kind=scenario.kind,
+                    variant=variant,
                 )
-                key = run_key(scenario, choice.name, seed, job.run_options(), label=choice.label)
+                key = run_key(scenario, choice.name, seed, job.run_options(), label=choice.label, variant=variant)
                 jobs.append(dataclasses.replace(job, key=key))
     return jobs
 
@@ -122,10 +126,13 @@ def execute(job: RunJob) -> RunOutcome:
         scenario = load_job_scenario(job)
         options = job.run_options()
         result = run_episode(scenario, job.name, seed=job.seed, gui=job.gui, options=options)
-        trace = trace_filename(scenario.name, job.controller, job.seed)
+        trace = trace_filename(scenario.name, job.controller, job.seed, job.variant)
         trace_file = None if result.trace is None else f"{TRACES_DIR}/{trace}"
         overrides = effective_overrides(scenario, job.name, options)
-        record = {**run_record(result, scenario, trace_file, label=job.controller, overrides=overrides), "key": job.key}
+        record = run_record(
+            result, scenario, trace_file, label=job.controller, overrides=overrides, variant=job.variant
+        )
+        record = {**record, "key": job.key}
         return RunOutcome(job.index, record, None if result.trace is None else result.trace.to_csv_text())
     except Exception as exc:
         return crashed_outcome(job, "".join(traceback.format_exception_only(exc)).strip())
@@ -145,7 +152,7 @@ def crashed_outcome(job: RunJob, error: str) -> RunOutcome:
     try:
         scenario = load_job_scenario(job)
         overrides = effective_overrides(scenario, job.name, job.run_options())
-        record = run_record(result, scenario, None, label=job.controller, overrides=overrides)
+        record = run_record(result, scenario, None, label=job.controller, overrides=overrides, variant=job.variant)
     except Exception:  # the scenario itself cannot be loaded here: the identity alone, its kind from the job
         record = {
             "scenario": job.scenario_name,
@@ -154,6 +161,7 @@ def crashed_outcome(job: RunJob, error: str) -> RunOutcome:
             "controller": job.controller,
             "controller_name": job.name,
             "overrides": job.run_options().get(job.name, {}),
+            "variant": job.variant,
             "seed": job.seed,
             "status": CRASHED,
             "error": error,

@@ -65,7 +65,7 @@ def run_suite(
     counts = SuiteCounts(total=len(jobs))
     todo = []
     for job in jobs:
-        record = writer.completed(job.scenario_name, job.controller, job.seed, job.key) if resume else None
+        record = writer.completed(job.scenario_name, job.controller, job.seed, job.key, job.variant) if resume else None
         if record is None:
             todo.append(job)
             continue

@@ -6,6 +6,7 @@ figures need (torque-estimate errors) kept; so the cost grows linearly with the 
 
 from __future__ import annotations
 
+import json
 import re
 from collections import Counter
 from collections.abc import Sequence
@@ -15,13 +16,14 @@ import numpy as np
 
 from bench import controllers
 from bench.reporting.contact import contact_figure
-from bench.reporting.document import Block, Bullets, Document, Image, Section, Text
+from bench.reporting.document import Block, Bullets, Document, Image, Section, Table, Text
 from bench.reporting.figures import (
     Curve,
     confusion_figure,
     direction_error_figure,
     error_histogram_figure,
     location_figure,
+    pad_frames_figure,
     scenario_figure,
 )
 from bench.reporting.html import render_html
@@ -38,9 +40,11 @@ from bench.reporting.tables import (
     status_table,
     summary_table,
 )
+from bench.scoring.contact import fullest_pad_sample
 from bench.spec.kinds import CONTACT, PUSH
 from bench.util.atomic import write_text_atomic
 from bench.util.figures import controller_colours, png_bytes
+from bench.util.text import seeds_text
 
 REPORT_HTML = "report.html"
 REPORT_MD = "report.md"
@@ -213,6 +217,30 @@ class _Builder:
             )
         return sections
 
+    def pad_frames(self, runs: Sequence[Run]) -> Image | None:
+        """The pad's cell voltages per contact scenario (its first seed's run, at its fullest frame): Fig. 2's
+        comparison of shapes and materials, and Exp. II's soft and hard skin."""
+        frames = []
+        robot_pad = None
+        for scenario in dict.fromkeys(r.scenario for r in runs):
+            run = min((r for r in runs if r.scenario == scenario and r.ok), key=lambda r: r.seed, default=None)
+            if run is None:
+                continue
+            trace, _ = load_trace(run)
+            if trace is None:
+                continue
+            cells = [c for c in trace.columns if c.startswith("pad_v") and c[5:].isdigit()]
+            fullest = fullest_pad_sample(trace)
+            if not cells or fullest is None:
+                continue
+            frames.append((scenario, trace.stack(cells)[fullest]))
+            robot_pad = robot_pad or _pad_shape(run)
+        if not frames or robot_pad is None:
+            return None
+        fig = pad_frames_figure(frames, *robot_pad)
+        caption = "The pad's cells at each contact run's fullest frame (Wang and Li Fig. 2, Exp. II), first seed."
+        return Image(png_bytes(fig), "pad voltages per contact case", caption)
+
     def skin_section(self) -> Section | None:
         models = skin_models(self.results.runs)
         if not models:
@@ -251,15 +279,51 @@ def build_document(results: Results) -> Document:
     contact_runs = [r for r in results.runs if r.kind == CONTACT]
     if contact_runs:
         present = builder._present(contact_runs)
-        sections.append(Section("Contact tasks", "contact", [contact_table(contact_runs, present)]))
+        blocks: list[Block] = [contact_table(contact_runs, present)]
+        pads = builder.pad_frames(contact_runs)
+        if pads is not None:
+            blocks.append(pads)
+        sections.append(Section("Contact tasks", "contact", blocks))
         sections += contact_sections
         if not push_sections:
             table = status_table(results.runs)
             if table is not None:
                 sections.append(Section("Runs not ok", "not-ok", [table]))
+    claims = claims_section(results)
+    if claims is not None:
+        sections.insert(0, claims)
     if builder.notes:
         sections.append(Section("Notes", "notes", [Bullets(tuple(builder.notes))]))
     return Document("touchbench report", _intro(results), sections)
+
+
+def _pad_shape(run: Run) -> tuple[int, int] | None:
+    """(rows, cols) of the run's tool pad, as its record says."""
+    shape = (run.contact or {}).get("pad_shape")
+    return tuple(shape) if isinstance(shape, list) and len(shape) == 2 else None
+
+
+def claims_section(results: Results) -> Section | None:
+    """The papers' claims table, when a results directory holds a `touchbench claims` verdict (claims.json)."""
+    from bench.claims.verdicts import CLAIMS_FILE, table_rows
+
+    blocks: list[Block] = []
+    for source in results.sources:
+        path = source / CLAIMS_FILE
+        if not path.is_file():
+            continue
+        try:
+            data = json.loads(path.read_text(encoding="utf-8"))
+            rows = table_rows(data)
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            blocks.append(Text(f"{path}: unreadable claims verdict ({exc})", warning=True))
+            continue
+        legend = (
+            f"{seeds_text(data['seeds'])}; holds: every seed, fails: none, mixed: some, "
+            "undetermined: a run not ok or a metric null (claims.md has each claim's quote and numbers)"
+        )
+        blocks.append(Table(tuple(rows[0]), tuple(tuple(r) for r in rows[1:]), legend))
+    return Section("The papers' claims", "claims", blocks) if blocks else None
 
 
 def _plural(n: int, word: str, plural: str | None = None) -> str:

@@ -269,3 +269,31 @@ def direction_error_figure(errors_deg: Mapping[str, list[float]], colours: Mappi
         ax.grid(True, lw=0.3, alpha=0.5)
     axes[0].set_ylabel("pushes")
     return fig
+
+
+def pad_image(frame: np.ndarray, rows: int, cols: int) -> np.ndarray:
+    """A pad frame (pad_v<i>, i = col * rows + row: along the arc first) as an image, rows x cols."""
+    return np.asarray(frame).reshape(cols, rows).T
+
+
+def pad_frames_figure(frames: Sequence[tuple[str, np.ndarray]], rows: int, cols: int) -> Figure:
+    """The tool pad's cell voltages, one panel per contact case (Wang and Li Fig. 2): each case's frame with the
+    largest summed voltage, rows across the pad, columns along its arc, on one colour scale."""
+    n = len(frames)
+    per_row = min(n, 3)
+    lines = -(-n // per_row)
+    fig = new_figure(3.3 * per_row + 0.8, 1.9 * lines + 0.6)
+    axes = np.atleast_1d(fig.subplots(lines, per_row, squeeze=False)).ravel()
+    top = max(float(np.max(frame)) for _, frame in frames) or 1.0
+    image = None
+    for ax, (name, frame) in zip(axes, frames, strict=False):
+        image = ax.imshow(pad_image(frame, rows, cols), vmin=0.0, vmax=top, cmap="viridis", aspect="equal")
+        pressed = int(np.count_nonzero(frame))
+        ax.set_title(f"{name}\n{pressed} cells, max {np.max(frame):.2f} V", fontsize=8)
+        ax.set_xticks([])
+        ax.set_yticks([])
+    for ax in axes[n:]:
+        ax.set_visible(False)
+    if image is not None:
+        fig.colorbar(image, ax=axes[:n].tolist(), label="cell voltage, V", shrink=0.8)
+    return fig

@@ -33,7 +33,9 @@ class Run:
 
     @property
     def scenario(self) -> str:
-        return self.record["scenario"]
+        """Its scenario, and the claims variant it ran under, if any: `fig5 [variant paper-min-torque]`."""
+        variant = self.record.get("variant")
+        return self.record["scenario"] if not variant else f"{self.record['scenario']} [variant {variant}]"
 
     @property
     def controller(self) -> str:
@@ -85,7 +87,9 @@ class Run:
 
     @property
     def group(self) -> str:
-        return scenario_group(self.record.get("scenario_file"))
+        group = scenario_group(self.record.get("scenario_file"))
+        variant = self.record.get("variant")
+        return group if not variant else f"{group} [variant {variant}]"
 
     @property
     def trace_path(self) -> Path | None:

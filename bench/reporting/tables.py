@@ -17,6 +17,7 @@ from bench.reporting.stats import (
 )
 from bench.spec.kinds import CONTACT, PUSH
 from bench.spec.pushes import DIRECTIONS_DEG
+from bench.util.text import seeds_text
 
 _DIRECTION_NAMES = {deg: name for name, deg in DIRECTIONS_DEG.items()}
 CONTACT_METRICS = (  # (key, label, format, unit, scale)
@@ -77,7 +78,7 @@ def summary_table(runs: Sequence[Run], controllers: Sequence[str]) -> Table:
     for group, group_runs in groups.items():
         scenarios = len({r.scenario for r in group_runs})
         seeds = sorted({r.seed for r in group_runs})
-        label = f"{group} ({scenarios} scenario{'s' * (scenarios != 1)}, {_seeds_text(seeds)})"
+        label = f"{group} ({scenarios} scenario{'s' * (scenarios != 1)}, {seeds_text(seeds)})"
         cells: dict[str, list[str]] = {name: [] for name, _, _ in metrics}
         for controller in controllers:
             mine = [r for r in group_runs if r.controller == controller]
@@ -113,14 +114,6 @@ def summary_table(runs: Sequence[Run], controllers: Sequence[str]) -> Table:
         "left out of the figures."
     )
     return Table(("scenario group", "metric", *controllers), tuple(rows), legend)
-
-
-def _seeds_text(seeds: list[int]) -> str:
-    if len(seeds) == 1:
-        return f"seed {seeds[0]}"
-    if seeds == list(range(seeds[0], seeds[-1] + 1)):
-        return f"seeds {seeds[0]}-{seeds[-1]}"
-    return f"{len(seeds)} seeds"
 
 
 def scenario_table(runs: Sequence[Run], controllers: Sequence[str]) -> Table:

@@ -37,6 +37,7 @@ def run_key(
     options: Mapping[str, Mapping[str, Any]] | None = None,
     *,
     label: str | None = None,
+    variant: str | None = None,
 ) -> str:
     """A digest of everything a run's outcome depends on: the scenario (validated, with its robot), the seed,
     the controller's class, label and effective parameters (scenario overrides, then options), and the code."""
@@ -53,6 +54,7 @@ def run_key(
         "robot": _robot_fingerprint(scenario.robot),
         "controller": {"name": controller, "class": f"{cls.__module__}.{cls.__qualname__}", "params": params},
         "label": label or controller,
+        "variant": variant,
         "controller_source": _source_digest(cls),
         "code": code_version(),
     }

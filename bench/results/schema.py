@@ -26,12 +26,19 @@ def label_filename(label: str) -> str:
     return label.replace("[", ".").replace(",", ".").replace("=", "-").replace("]", "").replace(" ", "")
 
 
-def trace_filename(scenario: str, controller: str, seed: int) -> str:
-    return f"{scenario}__{label_filename(controller)}__seed{seed}.csv"
+def run_stem(scenario: str, controller: str, seed: int, variant: str | None = None) -> str:
+    """A run's file-name stem: `<scenario>__<label>__seed<seed>`, and `__variant-<id>` for a claims variant's run
+    (so that variants of one run never overwrite each other)."""
+    stem = f"{scenario}__{label_filename(controller)}__seed{seed}"
+    return stem if variant is None else f"{stem}__variant-{variant}"
 
 
-def record_filename(scenario: str, controller: str, seed: int) -> str:
-    return f"{scenario}__{label_filename(controller)}__seed{seed}.json"
+def trace_filename(scenario: str, controller: str, seed: int, variant: str | None = None) -> str:
+    return run_stem(scenario, controller, seed, variant) + ".csv"
+
+
+def record_filename(scenario: str, controller: str, seed: int, variant: str | None = None) -> str:
+    return run_stem(scenario, controller, seed, variant) + ".json"
 
 
 # Every per-push metric, in summary.json's order (docs/results-and-metrics.md).
@@ -55,6 +62,7 @@ PUSH_METRIC_KEYS = (
     "apparent_damping_ns_m",
     "overpowered",
     "overpowered_at_s",
+    "estimate_plateau_nm",
 )
 # A push's own fields, as each push entry repeats them.
 PUSH_FIELDS = (
@@ -70,6 +78,10 @@ CONTACT_METRIC_KEYS = (
     "settling_time_s",
     "path_error_m",
     "peak_force_n",
+    "pad_pressed_cells_max",
+    "pad_max_cell_voltage_v",
+    "pad_voltage_sum_max_v",
+    "pad_mean_cell_voltage_v",
 )
 # The numbers of a run record (as opposed to a push's).
 RUN_NUMBER_METRICS = ("false_motion_deg", "wall_time_s", "sim_time_s", "real_time_factor")

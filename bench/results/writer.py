@@ -47,7 +47,7 @@ class ResultsWriter:
         """Write a finished run: its trace (if given), then its record file; summary.json when due."""
         if trace_text is not None:
             write_text_atomic(self.out_dir / record["trace"], trace_text)
-        path = self.record_path(record["scenario"], record["controller"], record["seed"])
+        path = self.record_path(record["scenario"], record["controller"], record["seed"], record.get("variant"))
         write_text_atomic(path, json.dumps(json_safe(record), indent=2, allow_nan=False) + "\n")
         fsync_dir(path.parent)
         self.keep(record, index=index)
@@ -59,16 +59,18 @@ class ResultsWriter:
         if time.monotonic() - self._last_summary >= self.summary_interval_s:
             self.write_summary()
 
-    def record_path(self, scenario: str, controller: str, seed: int) -> Path:
-        return self.out_dir / RECORDS_DIR / record_filename(scenario, controller, seed)
+    def record_path(self, scenario: str, controller: str, seed: int, variant: str | None = None) -> Path:
+        return self.out_dir / RECORDS_DIR / record_filename(scenario, controller, seed, variant)
 
-    def completed(self, scenario: str, controller: str, seed: int, key: str) -> dict[str, Any] | None:
+    def completed(
+        self, scenario: str, controller: str, seed: int, key: str, variant: str | None = None
+    ) -> dict[str, Any] | None:
         """The record of a run finished earlier in this directory with this key, if any (for --resume).
 
         Crashed runs do not count (the crash may have been the machine's), nor a record whose trace is gone.
         """
         try:
-            record = json.loads(self.record_path(scenario, controller, seed).read_text(encoding="utf-8"))
+            record = json.loads(self.record_path(scenario, controller, seed, variant).read_text(encoding="utf-8"))
         except (OSError, ValueError):
             return None
         if not isinstance(record, dict) or record.get("key") != key or record.get("status") in (None, "crashed"):

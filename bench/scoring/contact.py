@@ -48,6 +48,7 @@ def contact_metrics(
         return out
     t, fn, fd = trace.t, trace["fn_true_n"], trace["fd_n"]
     out["desired_force_n"] = float(np.mean(fd))
+    out.update(pad_metrics(trace))
     touching = np.flatnonzero(fn >= th.touch_force_n)
     if touching.size == 0:
         return out
@@ -73,11 +74,40 @@ def contact_metrics(
     return {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in out.items()}
 
 
+def fullest_pad_sample(trace: Trace) -> int | None:
+    """The sample of the pad's fullest frame: the largest summed voltage (None without a pad or a pressed cell)."""
+    if "pad_voltage_sum_v" not in trace:
+        return None
+    sums = np.nan_to_num(trace["pad_voltage_sum_v"], nan=0.0)
+    return int(np.argmax(sums)) if np.any(sums > 0) else None
+
+
+def pad_metrics(trace: Trace) -> dict[str, float | None]:
+    """What the pad showed at its fullest (Wang and Li Exp. II, Fig. 2): the most pressed cells, the largest cell
+    voltage and the largest summed voltage of the pressed cells over the run's frames, and the pressed cells' mean
+    voltage at the frame of the largest sum."""
+    names = {"pad_pressed_cells_max": "pad_pressed_cells", "pad_max_cell_voltage_v": "pad_max_cell_v"}
+    names["pad_voltage_sum_max_v"] = "pad_voltage_sum_v"
+    out: dict[str, float | None] = {}
+    for metric, channel in names.items():
+        values = trace[channel] if channel in trace else np.array([])
+        values = values[np.isfinite(values)]
+        out[metric] = float(np.max(values)) if values.size else None
+    out["pad_mean_cell_voltage_v"] = None
+    fullest = fullest_pad_sample(trace)
+    cells = trace.columns.get("pad_pressed_cells")
+    if fullest is not None and cells is not None and cells[fullest] > 0:  # the pressed cells' mean at that frame
+        out["pad_mean_cell_voltage_v"] = float(trace["pad_voltage_sum_v"][fullest] / cells[fullest])
+    return out
+
+
 def contact_record_fields(result, scenario) -> dict[str, Any]:
     """A contact run's metric fields of its record: no pushes, no false motion, and `contact` (its skin and
     every contact metric, null when the run was skipped or failed before its first sample)."""
     spec = scenario.spec
     entry: dict[str, Any] = {"skin": spec.skin if isinstance(spec.skin, str) else spec.skin.model_dump()}
+    pad = scenario.robot.tool.pad if scenario.robot.tool is not None else None
+    entry["pad_shape"] = None if pad is None else [pad.rows, pad.cols]  # pad_v<i>: i = col * rows + row
     if result.trace is not None and len(result.trace) > 0:
         entry.update(contact_metrics(result.trace, spec.task, spec.duration))
     else:

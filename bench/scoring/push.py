@@ -119,6 +119,7 @@ def push_metrics(trace: Trace, push: PushWindow, th: Thresholds = DEFAULT_THRESH
     out.update(estimate_metrics(trace, onset, last, th))
     out.update(estimate_quality(trace, k, onset, last, th))
     out["apparent_damping_ns_m"] = apparent_damping_ns_m(trace, k, in_push, th)
+    out["estimate_plateau_nm"] = estimate_plateau_nm(trace, k, in_push, th)
     return out
 
 
@@ -157,9 +158,7 @@ def apparent_damping_ns_m(
     force = trace.stack([f"f{k}x", f"f{k}y", f"f{k}z"])
     point = trace.stack([f"p{k}x", f"p{k}y", f"p{k}z"])
     magnitude = np.linalg.norm(force, axis=1)
-    if in_push.size == 0:
-        return None
-    plateau = in_push[magnitude[in_push] >= (1.0 - th.plateau_fraction) * magnitude[in_push].max()]
+    plateau = plateau_samples(magnitude, in_push, th)
     plateau = plateau[(plateau > 0) & (plateau < len(trace) - 1)]  # a central difference needs both neighbours
     if plateau.size < th.plateau_min_samples:
         return None
@@ -174,6 +173,24 @@ def apparent_damping_ns_m(
     if mean_speed < th.plateau_min_speed_m_s:
         return None
     return float(np.mean(magnitude[plateau][finite])) / mean_speed
+
+
+def plateau_samples(magnitude: np.ndarray, in_push: np.ndarray, th: Thresholds = DEFAULT_THRESHOLDS) -> np.ndarray:
+    """The samples of a push's window whose force is within plateau_fraction of its peak."""
+    if in_push.size == 0:
+        return in_push
+    return in_push[magnitude[in_push] >= (1.0 - th.plateau_fraction) * magnitude[in_push].max()]
+
+
+def estimate_plateau_nm(trace: Trace, k: int, in_push: np.ndarray, th: Thresholds = DEFAULT_THRESHOLDS) -> float | None:
+    """The mean |tau_est| over push k's plateau (Pugach et al. Fig. 10: the estimated torque of a held push),
+    N m; null without an estimate or a plateau."""
+    tau_est = trace.stack(_joint_names(trace, "tau", "_est"))
+    magnitude = np.linalg.norm(trace.stack([f"f{k}x", f"f{k}y", f"f{k}z"]), axis=1)
+    plateau = plateau_samples(magnitude, in_push, th)
+    if plateau.size == 0 or not np.any(np.isfinite(tau_est[plateau])):
+        return None
+    return float(np.mean(np.linalg.norm(np.nan_to_num(tau_est[plateau]), axis=1)))
 
 
 def overpowering(

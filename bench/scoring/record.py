@@ -15,9 +15,11 @@ def run_record(
     *,
     label: str | None = None,
     overrides: dict[str, Any] | None = None,
+    variant: str | None = None,
 ) -> dict[str, Any]:
     """One run's entry in summary.json: identity (`controller` is the label it ran under, `controller_name` the
-    registered controller, `overrides` its merged parameter overrides), status, timing, its kind's metrics."""
+    registered controller, `overrides` its merged parameter overrides, `variant` the claims variant it ran under
+    or null), status, timing, its kind's metrics."""
     identity = {
         "scenario": result.scenario,
         "scenario_file": str(scenario.path),
@@ -25,6 +27,7 @@ def run_record(
         "controller": label or result.controller,
         "controller_name": result.controller,
         "overrides": overrides,
+        "variant": variant,
         "seed": result.seed,
         "status": result.status,
         "error": result.error,

@@ -20,6 +20,9 @@ from bench.sensors.contact import Patch, SheetGeometry
 from bench.sensors.taxels import TaxelGrid
 
 MIN_RADIUS_M = 0.001  # the pad's own elastomer spreads even a first touch over ~1 mm (ASSUMPTION)
+# The pad's elastomer cover against a rigid object: E* = E / (1 - nu^2) with E = 1 MPa, nu = 0.5 (ASSUMPTION:
+# a silicone-like cover; Weiss gives no modulus). Only a rigid surface uses it: skin is far softer than the pad.
+PAD_EFFECTIVE_MODULUS_PA = 1.0e6 / (1.0 - 0.5**2)
 
 
 def pad_grid(pad) -> TaxelGrid:
@@ -33,6 +36,21 @@ def contact_radius_m(tip_radius_m: float, indentation_m: float) -> float:
     return max(math.sqrt(tip_radius_m * max(indentation_m, 0.0)), MIN_RADIUS_M)
 
 
+def effective_radius_m(tip_radius_m: float, skin) -> float:
+    """Hertz's effective radius of the tip on the surface: 1/R = 1/R_tip + 1/R_s (convex), - 1/R_s (concave)."""
+    return 1.0 / (1.0 / tip_radius_m + skin.curvature_per_m)
+
+
+def patch_radius_m(tip_radius_m: float, skin, indentation_m: float, force_n: float) -> float:
+    """The disc the tip presses: on skin, sqrt(R_eff delta) with the skin's indentation; on a rigid object, the
+    pad's own Hertz contact (3 F R_eff / (4 E*))^(1/3). At least MIN_RADIUS_M."""
+    r_eff = effective_radius_m(tip_radius_m, skin)
+    if skin.material == "rigid":
+        radius = (3.0 * max(force_n, 0.0) * r_eff / (4.0 * PAD_EFFECTIVE_MODULUS_PA)) ** (1.0 / 3.0)
+        return max(radius, MIN_RADIUS_M)
+    return contact_radius_m(r_eff, indentation_m)
+
+
 def _pad_axes(tool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(approach axis, along the arc, across it) in the tool frame: the arm moves in the tool's x-z plane,
     so the pad's v runs along y and its arc lies in the arm's plane, perpendicular to the approach axis."""
@@ -41,12 +59,16 @@ def _pad_axes(tool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return axis, np.cross(across, axis), across
 
 
-def pad_patch(tool, point_tool: np.ndarray, force_n: float, indentation_m: float, grid: TaxelGrid) -> Patch:
-    """The patch on the pad of a contact at point_tool (tool frame) with normal force force_n."""
+def pad_patch(tool, point_tool: np.ndarray, force_n: float, indentation_m: float, grid: TaxelGrid, skin=None) -> Patch:
+    """The patch on the pad of a contact at point_tool (tool frame) with normal force force_n, on this skin body
+    (None: flat skin)."""
     axis, along, across = _pad_axes(tool)
     r = np.asarray(point_tool, dtype=float) - np.asarray(tool.tip_centre_m, dtype=float)
     angle = math.atan2(float(r @ along), float(r @ axis))
-    radius = contact_radius_m(tool.tip_radius_m, indentation_m)
+    if skin is None:
+        radius = contact_radius_m(tool.tip_radius_m, indentation_m)
+    else:
+        radius = patch_radius_m(tool.tip_radius_m, skin, indentation_m, force_n)
     u = grid.sheet.length_m / 2 + tool.tip_radius_m * angle
     v = grid.sheet.width_m / 2 + float(r @ across)
     return Patch(u, v, radius, force_n / (math.pi * radius * radius))

@@ -3,7 +3,7 @@
 Raw reading (pybullet 3.2.7, position-controlled arm): tau_raw = g(q) - appliedJointMotorTorque, which
 equals +J^T F for a held arm (tests check it against ((p - o) x F) . axis). The chain, at the sensor's
 own rate: transport delay -> + bias (initial offset plus random-walk drift) -> + white noise ->
-quantisation. The sensor has no deadband of its own: small torques come out, noisily. The chain is
+quantisation -> an optional dead zone (`deadzone_nm`, 0 by default: small torques come out, noisily). The chain is
 bench.sensors.chain's, written out in plain floats here because it runs every control period of most runs.
 """
 
@@ -53,5 +53,7 @@ class TorqueSensor:
             value = delayed[j] + self._bias[j] + p.noise_std_nm * draws[self.dof + j]
             if p.quantum_nm > 0:
                 value = round(value / p.quantum_nm) * p.quantum_nm
+            if abs(value) < p.deadzone_nm:
+                value = 0.0
             out.append(value)
         return np.array(out)

@@ -92,12 +92,15 @@ def push_trace_columns(dof: int, n_pushes: int, extra_channels: tuple[str, ...],
     return names + list(extra_channels)
 
 
-def contact_trace_columns(dof: int, extra_channels: tuple[str, ...]) -> list[str]:
-    """A contact-task episode's columns, in order."""
+def contact_trace_columns(dof: int, extra_channels: tuple[str, ...], pad_cells: int = 0) -> list[str]:
+    """A contact-task episode's columns, in order; with a pad, each cell's volts (`pad_v<i>`, i = col x rows + row:
+    along the arc first, bench.sensors.taxels.TaxelGrid's order) last."""
     j = range(1, dof + 1)
     names = ["t"] + [f"q{i}" for i in j] + [f"qd{i}" for i in j] + [f"q{i}_ref" for i in j]
     names += [f"tau{i}_est" for i in j] + [f"tau{i}_cmd" for i in j]
     names += ["tip_x", "tip_y", "tip_z", "ref_x", "ref_y", "ref_z", "path_s_m", "path_error_m"]
     names += ["fd_n", "fn_true_n", "fn_ft_n", "ft_fx", "ft_fy", "ft_fz", "ft_mx", "ft_my", "ft_mz"]
     names += ["skin_indent_m", "patch_radius_m", "patch_pressure_pa", "pad_pressed_cells", "pad_voltage_sum_v"]
-    return names + [name for name in extra_channels if name not in names]
+    names += ["pad_max_cell_v"]
+    names += [name for name in extra_channels if name not in names]
+    return names + [f"pad_v{i}" for i in range(pad_cells)]

@@ -13,7 +13,7 @@ from typing import Literal
 
 from bench import __version__
 from bench.skin.model import NeuralSkinModel, SkinModelError
-from bench.spec.sensors import DEFAULT_SKIN_PROFILE, SkinProfile
+from bench.spec.sensors import DEFAULT_SKIN_PROFILE, TORQUE_PROFILES, SkinProfile, TorqueSensorProfile
 from bench.util.paths import cache_dir
 
 TorqueSource = Literal["jaco", "ideal", "true"]
@@ -30,16 +30,30 @@ class TrainingConfig:
     robot: str = "jaco2dof"
     som_epochs: int = 3
     lms_epochs: int = 6
+    torque_profile: TorqueSensorProfile | None = None  # the sensor the session measures with (None: jaco)
+
+    def as_dict(self) -> dict:
+        """Plain JSON values (for keys and model metadata); no torque_profile entry for the default sensor."""
+        fields = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        if self.torque_profile is None:
+            fields.pop("torque_profile")
+        else:
+            fields["torque_profile"] = self.torque_profile.model_dump()
+        return fields
 
     def key(self, profile: SkinProfile) -> str:
-        text = json.dumps(
-            {**dataclasses.asdict(self), "skin": profile.fingerprint(), "v": __version__, "session": SESSION_FORMAT},
-            sort_keys=True,
-        )
-        return hashlib.sha256(text.encode()).hexdigest()[:16]
+        fields = {**self.as_dict(), "skin": profile.fingerprint(), "v": __version__, "session": SESSION_FORMAT}
+        return hashlib.sha256(json.dumps(fields, sort_keys=True).encode()).hexdigest()[:16]
 
 
 DEFAULT_TRAINING = TrainingConfig()
+
+
+def training_for(torque: TorqueSensorProfile | None) -> TrainingConfig:
+    """The default training, measuring with this torque sensor (the `jaco` profile, or None, is the default)."""
+    if torque is None or torque == TORQUE_PROFILES["jaco"]:
+        return DEFAULT_TRAINING
+    return dataclasses.replace(DEFAULT_TRAINING, torque_profile=torque)
 
 
 def default_model_path(config: TrainingConfig = DEFAULT_TRAINING, profile: SkinProfile = DEFAULT_SKIN_PROFILE) -> Path:
@@ -47,19 +61,23 @@ def default_model_path(config: TrainingConfig = DEFAULT_TRAINING, profile: SkinP
     return cache_dir() / f"skin_model_{config.key(profile)}.npz"
 
 
-def resolved_model_path(path: str | None, profile: SkinProfile = DEFAULT_SKIN_PROFILE) -> str:
-    """The model file a `model_path` parameter names (None: the default training's model for this skin)."""
-    return str(Path(path).resolve()) if path else str(default_model_path(DEFAULT_TRAINING, profile))
+def resolved_model_path(
+    path: str | None, profile: SkinProfile = DEFAULT_SKIN_PROFILE, config: TrainingConfig = DEFAULT_TRAINING
+) -> str:
+    """The model file a `model_path` parameter names (None: this training's model for this skin)."""
+    return str(Path(path).resolve()) if path else str(default_model_path(config, profile))
 
 
 _LOADED: dict[str, NeuralSkinModel] = {}
 
 
-def load_skin_model(path: str | None, profile: SkinProfile = DEFAULT_SKIN_PROFILE) -> NeuralSkinModel:
-    """The model file (None: the default training's model for a skin of this profile), loaded once per process;
+def load_skin_model(
+    path: str | None, profile: SkinProfile = DEFAULT_SKIN_PROFILE, config: TrainingConfig = DEFAULT_TRAINING
+) -> NeuralSkinModel:
+    """The model file (None: this training's model for a skin of this profile), loaded once per process;
     refused if trained for another skin. A default model never trained is an error that says how to make it:
     this loads, it never trains."""
-    resolved = resolved_model_path(path, profile)
+    resolved = resolved_model_path(path, profile, config)
     key = f"{resolved}#{profile.fingerprint()}"
     if key not in _LOADED:
         if path is None and not Path(resolved).exists():

@@ -65,7 +65,7 @@ class ContactSensors(StrictModel):
     """Each sensor a preset name or a mapping overriding fields of its default (bench.spec.sensors)."""
 
     ft: str | dict[str, Any] = Field("schunk", description=f"{' | '.join(SENSOR_PROFILES['ft'].names())}")
-    pad: str | dict[str, Any] = Field("weiss", description=f"{' | '.join(SENSOR_PROFILES['pad'].names())}")
+    pad: str | dict[str, Any] = Field("dsacon32", description=f"{' | '.join(SENSOR_PROFILES['pad'].names())}")
 
 
 class ContactScenario(StrictModel):
@@ -77,7 +77,9 @@ class ContactScenario(StrictModel):
     robot: str = Field("wangli2link", description="a robot with a tool (F/T sensor and tactile pad)")
     duration: float = Field(gt=0, le=120, description="s")
     seed: int = Field(0, ge=0)
-    skin: SkinName | SkinBody = Field("soft", description="soft | hard, or {mass_kg, damping_ns_m, stiffness_n_m}")
+    skin: SkinName | SkinBody = Field(
+        "soft", description="soft | hard, or {mass_kg, damping_ns_m, stiffness_n_m, ...} (preset: soft fills the rest)"
+    )
     task: ContactTask = Field(default_factory=ContactTask)
     sensors: ContactSensors = Field(default_factory=ContactSensors)
     controllers: dict[str, dict[str, Any]] = Field(default_factory=dict, description="per-controller overrides")
@@ -95,6 +97,15 @@ def contact_problems(
     if robot is not None and robot.tool is None:
         line, col = position_of(("robot",), positions)
         problems.append(Problem(file, line, col, "robot", f"robot {robot.name} has no tool for contact tasks"))
+    if scenario is not None and robot is not None and robot.tool is not None and not isinstance(scenario.skin, str):
+        skin = scenario.skin
+        if skin.surface == "concave" and skin.radius_m <= robot.tool.tip_radius_m:
+            line, col = position_of(("skin", "radius_m"), positions)
+            message = (
+                f"a concave surface of radius {skin.radius_m:g} m cannot take the {robot.tool.tip_radius_m:g} m tip: "
+                "it must be larger"
+            )
+            problems.append(Problem(file, line, col, "skin.radius_m", message))
     if scenario is not None:
         task = scenario.task
         end = task.path_start_s + task.path_duration_s

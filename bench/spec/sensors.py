@@ -61,6 +61,12 @@ class TorqueSensorProfile(StrictModel):
     delay_s: float = Field(
         ge=0, le=0.5, description="transport delay, s (ASSUMPTION: two firmware cycles from gauge to host)"
     )
+    deadzone_nm: float = Field(
+        0.0,
+        ge=0,
+        description="a firmware threshold on the output, after noise and quantisation: |reading| below it reads 0 "
+        "(0: none; the claims variant pugach-sensor-deadzone sets it)",
+    )
 
 
 # Kinova publishes no noise figures for the Jaco's joint torque sensors that we could cite; the `jaco`
@@ -94,7 +100,13 @@ class FTProfile(StrictModel):
     RS-232), per axis: forces in N, moments in N m."""
 
     rate_hz: float = Field(100.0, gt=0, le=100, description="sample rate, Hz: read every control period")
-    delay_s: float = Field(0.0, ge=0, le=0.5, description="transport delay, s (Wang and Li give none)")
+    delay_s: float = Field(
+        0.01,
+        ge=0,
+        le=0.5,
+        description="transport delay, s: ASSUMPTION, one 10 ms frame over RS-232 (Wang and Li II: the F/T and "
+        "tactile data reach the controller 'through serial communication'; they give no latency)",
+    )
     noise_std_n: float = Field(0.05, ge=0, description="force noise, 1 sigma: ASSUMPTION (a 50 N-range sensor)")
     noise_std_nm: float = Field(0.002, ge=0, description="moment noise, 1 sigma: ASSUMPTION")
     bias_std_n: float = Field(0.02, ge=0, description="force offset left after taring, 1 sigma: ASSUMPTION")
@@ -108,6 +120,7 @@ class FTProfile(StrictModel):
 
 DEFAULT_FT_PROFILE = FTProfile()
 IDEAL_FT_PROFILE = FTProfile(
+    delay_s=0.0,
     noise_std_n=0.0,
     noise_std_nm=0.0,
     bias_std_n=0.0,
@@ -199,7 +212,7 @@ IDEAL_SKIN_PROFILE = SkinProfile(
 class TaxelProfile(StrictModel):
     """Every parameter of the simulated tactile array's cells and acquisition."""
 
-    pitch_m: float = Field(0.0034, gt=0, description="cell pitch: Weiss DSA 9205, 3.4 mm spatial resolution (paper II)")
+    pitch_m: float = Field(0.0034, gt=0, description="cell pitch: 3.4 mm (Wang and Li II, printed '3.mm': a dropped 4)")
     rate_hz: float = Field(
         100.0, gt=0, description="frames per second: ASSUMPTION, the controllers' 100 Hz cycle (the paper gives none)"
     )
@@ -218,7 +231,10 @@ class TaxelProfile(StrictModel):
         "sensitivity of resistive arrays before per-cell calibration)",
     )
     dead_cell_fraction: float = Field(
-        0.005, ge=0, le=0.5, description="cells that read 0, drawn once per run (ASSUMPTION: ~34 of 6862)"
+        0.005,
+        ge=0,
+        le=0.5,
+        description="cells that read 0, drawn once per run (ASSUMPTION: ~34 of the arm array's 6862 cells)",
     )
     press_threshold_v: float = Field(
         0.05,
@@ -256,6 +272,11 @@ IDEAL_TAXEL_PROFILE = TaxelProfile(
     dead_cell_fraction=0.0,
 )
 
+# Wang and Li's tool pad read through its DSACON32-H controller over RS-232 (paper II: "RS-3", our copy's RS-232):
+# the same cells, and a transport delay of two frames. ASSUMPTION: at 115.2 kbit/s a 72-cell frame of 12-bit
+# values with its framing (~1,200 bits) takes ~10 ms on the wire, after ~10 ms of the controller's acquisition.
+PAD_PROFILE = TaxelProfile(delay_s=0.02)
+
 
 # --- The registry: sensor -> its model, presets and default ---
 
@@ -284,14 +305,14 @@ class SensorProfiles:
         return [*self.presets, DEFAULT]
 
 
-TAXEL_PRESETS = {"weiss": DEFAULT_TAXEL_PROFILE, "ideal": IDEAL_TAXEL_PROFILE}  # the link's array and the pad
+TAXEL_PRESETS = {"weiss": DEFAULT_TAXEL_PROFILE, "ideal": IDEAL_TAXEL_PROFILE}  # the link's array
 SENSOR_PROFILES: dict[str, SensorProfiles] = {
     "torque": SensorProfiles("torque", TorqueSensorProfile, TORQUE_PROFILES, "jaco"),
     "skin": SensorProfiles(
         "skin", SkinProfile, {"velostat": DEFAULT_SKIN_PROFILE, "ideal": IDEAL_SKIN_PROFILE}, "velostat"
     ),
     "taxels": SensorProfiles("taxels", TaxelProfile, TAXEL_PRESETS, "weiss"),
-    "pad": SensorProfiles("pad", TaxelProfile, TAXEL_PRESETS, "weiss"),  # Wang and Li's tool pad: the same cells
+    "pad": SensorProfiles("pad", TaxelProfile, {"dsacon32": PAD_PROFILE, "ideal": IDEAL_TAXEL_PROFILE}, "dsacon32"),
     "ft": SensorProfiles("ft", FTProfile, {"schunk": DEFAULT_FT_PROFILE, "ideal": IDEAL_FT_PROFILE}, "schunk"),
 }
 

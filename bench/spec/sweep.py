@@ -13,7 +13,6 @@ from __future__ import annotations
 import contextlib
 import copy
 import dataclasses
-import io
 import itertools
 import json
 import math
@@ -24,7 +23,6 @@ from typing import Annotated, Any
 
 import pydantic
 from pydantic import Field, model_validator
-from ruamel.yaml import YAML
 
 from bench.spec.files import SWEEP_SUFFIXES, is_sweep_file
 from bench.spec.kinds import CONTACT
@@ -40,6 +38,7 @@ from bench.util.yamlio import (
     InputError,
     Positions,
     Problem,
+    dump_yaml,
     field_path,
     load_yaml,
     position_of,
@@ -356,15 +355,6 @@ def _descend(container: Any, key: Any, item: Any, rest: tuple, value: Scalar, do
         container[key] = value
 
 
-def _yaml_text(data: dict[str, Any], header: str) -> str:
-    yaml = YAML(typ="safe", pure=True)
-    yaml.default_flow_style = False
-    yaml.sort_base_mapping_type_on_output = False
-    buffer = io.StringIO()
-    yaml.dump(data, buffer)
-    return f"# {header}\n" + buffer.getvalue()
-
-
 def _expand(
     prefix: str,
     axes: list[GridAxis],
@@ -412,7 +402,7 @@ def _expand(
                 failed = True
         if failed:
             continue
-        text = _yaml_text(data, f"expanded from {file}: {described}")
+        text = dump_yaml(data, f"expanded from {file}: {described}")
         try:
             loaded = load_scenario_text(text, Path(f"{name}.yaml"), params_for=params_for)
         except InputError as exc:

@@ -112,32 +112,67 @@ def record_session(
     n_touches: int | None = None,
     seed: int | None = None,
     profile: SkinProfile = DEFAULT_SKIN_PROFILE,
+    workers: int = 1,
 ) -> Recording:
     """Simulate the session in chunks on the held arm and collect frames with their ground truth. Its random
-    streams come from the training branch of the seed (bench.episode.seeds): no run shares them."""
+    streams come from the training branch of the seed (bench.episode.seeds): no run shares them. The chunks
+    are independent (a fresh world and stream each), so `workers` processes record them in parallel and the
+    recording is the same, bit for bit, for any number of workers."""
     robot = load_robot(config.robot)
     seed = config.seed if seed is None else seed
     n_touches = config.touches if n_touches is None else n_touches
     touches_seed, chunk_seeds = training_streams(seed, n_touches)
     all_pushes = session_pushes(robot, n_touches, np.random.default_rng(touches_seed))
-    torque = TORQUE_PROFILES["ideal" if config.torque_source == "ideal" else "jaco"]
-    parts: list[Recording] = []
-    for chunk_index, first in enumerate(range(0, n_touches, CHUNK_TOUCHES)):
-        chunk = all_pushes[first : first + CHUNK_TOUCHES]
-        offset = chunk[0]["start"] - GAP_S
-        pushes = [{**p, "start": round(p["start"] - offset, 3)} for p in chunk]
-        duration = round(pushes[-1]["start"] + pushes[-1]["duration"] + GAP_S, 3)
-        spec = Scenario.model_validate(
-            {"name": f"touch-session-{chunk_index}", "duration": duration, "seed": seed, "pushes": pushes}
-        )
-        profiles = {"torque": torque, "skin": profile}
-        scenario = LoadedScenario(spec, Path("<touch session>"), spec.name, robot, profiles)
-        recorder = _SkinRecorder(robot, sensor_profiles=profiles)
-        result = simulate(scenario, recorder, seed=chunk_seeds[chunk_index])
-        if result.status != "ok":
-            raise RuntimeError(f"touch session chunk {chunk_index} {result.status}: {result.error}")
-        parts.append(_frames_with_truth(result.trace, recorder, chunk, first))
+    chunks = [
+        _Chunk(config, profile, seed, index, first, all_pushes[first : first + CHUNK_TOUCHES], chunk_seeds[index])
+        for index, first in enumerate(range(0, n_touches, CHUNK_TOUCHES))
+    ]
+    if workers > 1 and len(chunks) > 1:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        from bench.util.threads import single_threaded_numerics
+
+        single_threaded_numerics()
+        context = multiprocessing.get_context("spawn")  # PyBullet state must not be forked
+        with ProcessPoolExecutor(min(workers, len(chunks)), mp_context=context) as pool:
+            parts = list(pool.map(_record_chunk, chunks))
+    else:
+        parts = [_record_chunk(chunk) for chunk in chunks]
     return Recording(*(np.concatenate([getattr(p, f.name) for p in parts]) for f in dataclasses.fields(Recording)))
+
+
+@dataclass(frozen=True)
+class _Chunk:
+    """One chunk of the session: its touches (session times) and its own random stream."""
+
+    config: TrainingConfig
+    profile: SkinProfile
+    seed: int
+    index: int
+    first: int
+    pushes: list[dict[str, Any]]
+    stream: np.random.SeedSequence
+
+
+def _record_chunk(chunk: _Chunk) -> Recording:
+    """Simulate one chunk in a fresh world, its touches shifted to start after one gap."""
+    robot = load_robot(chunk.config.robot)
+    offset = chunk.pushes[0]["start"] - GAP_S
+    pushes = [{**p, "start": round(p["start"] - offset, 3)} for p in chunk.pushes]
+    duration = round(pushes[-1]["start"] + pushes[-1]["duration"] + GAP_S, 3)
+    spec = Scenario.model_validate(
+        {"name": f"touch-session-{chunk.index}", "duration": duration, "seed": chunk.seed, "pushes": pushes}
+    )
+    config = chunk.config
+    torque = config.torque_profile or TORQUE_PROFILES["ideal" if config.torque_source == "ideal" else "jaco"]
+    profiles = {"torque": torque, "skin": chunk.profile}
+    scenario = LoadedScenario(spec, Path("<touch session>"), spec.name, robot, profiles)
+    recorder = _SkinRecorder(robot, sensor_profiles=profiles)
+    result = simulate(scenario, recorder, seed=chunk.stream)
+    if result.status != "ok":
+        raise RuntimeError(f"touch session chunk {chunk.index} {result.status}: {result.error}")
+    return _frames_with_truth(result.trace, recorder, chunk.pushes, chunk.first)
 
 
 def _frames_with_truth(trace, recorder: _SkinRecorder, pushes: list[dict], first_index: int) -> Recording:
@@ -192,7 +227,7 @@ def fit_model(
     metadata = {
         "skin_profile": profile.model_dump(mode="json"),
         "skin_fingerprint": profile.fingerprint(),
-        "training": dataclasses.asdict(config),
+        "training": config.as_dict(),
         "ablation": config.torque_source != "jaco",
         "frames": len(recording.frames_v),
         "touched_frames": int(touched.sum()),
@@ -204,20 +239,23 @@ def fit_model(
     return NeuralSkinModel(som, lms, baseline, scale, threshold, metadata)
 
 
-def train(config: TrainingConfig, profile: SkinProfile = DEFAULT_SKIN_PROFILE) -> NeuralSkinModel:
-    """Record the session on a skin of this profile and fit the model; timing goes into the metadata."""
+def train(config: TrainingConfig, profile: SkinProfile = DEFAULT_SKIN_PROFILE, workers: int = 1) -> NeuralSkinModel:
+    """Record the session (on `workers` processes) on a skin of this profile and fit the model; timing goes
+    into the metadata."""
     start = time.perf_counter()
-    recording = record_session(config, profile=profile)
+    recording = record_session(config, profile=profile, workers=workers)
     recorded = time.perf_counter()
     model = fit_model(recording, config, profile)
     model.metadata["seconds"] = {"session": recorded - start, "fit": time.perf_counter() - recorded}
     return model
 
 
-def default_model(profile: SkinProfile = DEFAULT_SKIN_PROFILE) -> Path:
-    """The default training's model for a skin of this profile: trained deterministically on first need, then
-    cached (one model per skin fingerprint)."""
-    path = default_model_path(DEFAULT_TRAINING, profile)
+def default_model(
+    profile: SkinProfile = DEFAULT_SKIN_PROFILE, config: TrainingConfig = DEFAULT_TRAINING, workers: int = 1
+) -> Path:
+    """This training's model for a skin of this profile: trained deterministically on first need (on `workers`
+    processes), then cached (one model per skin fingerprint and training)."""
+    path = default_model_path(config, profile)
     if not path.exists():
-        train(DEFAULT_TRAINING, profile).save(path)
+        train(config, profile, workers).save(path)
     return path

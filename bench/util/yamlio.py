@@ -7,10 +7,11 @@ positions keyed by the path of each value, so that validation errors can point a
 
 from __future__ import annotations
 
+import io
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import pydantic
 from ruamel.yaml import YAML
@@ -141,10 +142,12 @@ def _describe(error: dict[str, Any], model: type[pydantic.BaseModel] | None) -> 
     kind = error["type"]
     message = error["msg"]
     if kind == "extra_forbidden" and model is not None:
-        accepted = accepted_keys(model, error["loc"][:-1])
+        accepted = accepted_keys(model, error["raw_loc"][:-1])
         return f"unknown key (accepted: {', '.join(accepted)})" if accepted else "unknown key"
     if kind == "missing":
         return "required field is missing"
+    if kind == "union_tag_invalid":
+        return f"unknown value {error['ctx']['tag']!r} (accepted: {error['ctx']['expected_tags'].replace(chr(39), '')})"
     value = error.get("input")
     if isinstance(value, float) and not math.isfinite(value):
         return f"{message} (got {value})"
@@ -153,29 +156,43 @@ def _describe(error: dict[str, Any], model: type[pydantic.BaseModel] | None) -> 
 
 def accepted_keys(model: type[pydantic.BaseModel], loc: Loc) -> list[str]:
     """Field names of the (nested) model found at loc, for 'accepted: ...' hints."""
-    current: Any = model
+    _, candidates = _walk(model, loc)
+    return sorted(candidates[0].model_fields) if len(candidates) == 1 else []
+
+
+def _walk(model: type[pydantic.BaseModel] | None, loc: Loc) -> tuple[Loc, list[Any]]:
+    """(loc without the tags pydantic adds for a discriminated union's member, the models found at loc)."""
+    kept: list[Any] = []
+    candidates: list[Any] = [model] if model is not None else []
     for part in loc:
-        if isinstance(part, int):
+        kept.append(part)
+        if isinstance(part, int) or not candidates:
             continue
-        fields = getattr(current, "model_fields", None)
-        if fields is None or part not in fields:
-            return []
-        current = _inner_model(fields[part].annotation)
-        if current is None:
-            return []
-    fields = getattr(current, "model_fields", None)
-    return sorted(fields) if fields else []
+        owners = [m for m in candidates if part in m.model_fields]
+        if owners:
+            candidates = _models_in(owners[0].model_fields[part].annotation)
+            continue
+        tagged = [m for m in candidates if part in _tags_of(m)]
+        if tagged:
+            kept.pop()
+        candidates = tagged
+    return tuple(kept), candidates
 
 
-def _inner_model(annotation: Any) -> Any:
-    """The BaseModel inside list[Model] or Model | None, if any."""
+def _tags_of(model: type[pydantic.BaseModel]) -> set[Any]:
+    """The values of a model's Literal fields: its tags in a discriminated union (one model may take several)."""
+    tags = set()
+    for field in model.model_fields.values():
+        if getattr(field.annotation, "__origin__", None) is Literal:
+            tags.update(field.annotation.__args__)
+    return tags
+
+
+def _models_in(annotation: Any) -> list[Any]:
+    """Every BaseModel inside an annotation (list[Model], Model | None, a union of models)."""
     if isinstance(annotation, type) and issubclass(annotation, pydantic.BaseModel):
-        return annotation
-    for arg in getattr(annotation, "__args__", ()) or ():
-        found = _inner_model(arg)
-        if found is not None:
-            return found
-    return None
+        return [annotation]
+    return [m for arg in getattr(annotation, "__args__", ()) or () for m in _models_in(arg)]
 
 
 def problems_from_validation(
@@ -188,9 +205,12 @@ def problems_from_validation(
     """Map pydantic's errors to Problems that carry the file, line, column and field path."""
     messages: dict[Loc, list[str]] = {}
     for error in exc.errors(include_url=False):
-        loc = tuple(part for part in error["loc"] if not _is_union_tag(part))
+        raw_loc = tuple(part for part in error["loc"] if not _is_union_tag(part))
+        if error["type"] in ("union_tag_invalid", "union_tag_not_found"):  # point at the tag's own field
+            raw_loc = (*raw_loc, str(error["ctx"]["discriminator"]).strip("'"))
+        loc, _ = _walk(model, raw_loc)
         key = (*prefix, *loc, "<key>") if error["type"] == "extra_forbidden" else (*prefix, *loc)
-        text = _describe({**error, "loc": loc}, model)
+        text = _describe({**error, "loc": loc, "raw_loc": raw_loc}, model)
         if text not in messages.setdefault(key, []):
             messages[key].append(text)
     problems = []
@@ -207,3 +227,13 @@ def _is_union_tag(part: Any) -> bool:
     return isinstance(part, str) and (
         part in {"float", "int", "str"} or part.startswith(("literal[", "function-", "dict[", "list["))
     )
+
+
+def dump_yaml(data: dict[str, Any], header: str | None = None) -> str:
+    """Plain data as block-style YAML in its own key order (generated scenario files), after a `# header` line."""
+    yaml = YAML(typ="safe", pure=True)
+    yaml.default_flow_style = False
+    yaml.sort_base_mapping_type_on_output = False
+    buffer = io.StringIO()
+    yaml.dump(data, buffer)
+    return (f"# {header}\n" if header else "") + buffer.getvalue()
