@@ -1,5 +1,7 @@
 """Generate docs/claims.md from `touchbench claims --seeds 0:10` over the shipped claims and variants, and refill
-the verdict tables the docs quote (the `<!-- touchbench:verdicts -->` blocks) from it.
+the verdict tables the docs quote (the `<!-- touchbench:verdicts -->` blocks) from it. First it writes
+claims/quoted_lines.json, the claims' quotes as found in the papers in ../shared/seeds (a clone without them
+checks quotes against that list).
 
     python scripts/generate_claims_doc.py [--seeds 0:10]
 
@@ -12,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import datetime as dt
+import json
 import subprocess
 import sys
 import tempfile
@@ -26,9 +29,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seeds", default="0:10")
     args = parser.parse_args(argv)
     sys.path.insert(0, str(ROOT))
+    from bench import controllers
+    from bench.claims import spec
     from bench.reporting.snippets import fill_blocks, marked_blocks
     from bench.results.keys import code_version
 
+    files = sorted(p for p in spec.CLAIMS_DIR.glob("*.yaml") if p.resolve() != spec.VARIANTS_FILE.resolve())
+    cited = spec.checked_quotes(spec.load_claims(files, controllers.params_for))
+    spec.QUOTED_LINES_FILE.write_text(json.dumps(cited, indent=2, ensure_ascii=False) + "\n", encoding="utf-8")
+    print(f"wrote {spec.QUOTED_LINES_FILE.relative_to(ROOT)} (the quotes checked, for clones without the papers)")
     with tempfile.TemporaryDirectory(prefix="touchbench-claims-") as tmp:
         out = Path(tmp) / "claims"
         code = subprocess.run(

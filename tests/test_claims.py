@@ -83,7 +83,13 @@ def test_a_bad_claim_names_its_file_line_and_field(tmp_path, fields, where, mess
     assert any(where in p and message in p and p.startswith(str(path)) for p in found), found
 
 
-def test_the_quote_is_checked_against_the_paper_and_labels_against_the_registry(tmp_path):
+def test_the_quote_is_checked_against_the_paper_and_labels_against_the_registry(tmp_path, monkeypatch):
+    papers = tmp_path / "papers"
+    papers.mkdir()
+    lines = [f"line {n}" for n in range(1, 200)]
+    lines[164] = "In Fig. 9b: The neurons are robust in 70  percent of the time."  # line 165, spacing folded
+    (papers / "000_6d26e6ff029d48e6.txt").write_text("\n".join(lines))
+    monkeypatch.setattr(S, "PAPERS_DIR", papers)
     path = tmp_path / "c.yaml"
     text = claim("    kind: responds\n    share_at_least: 1.0\n", controllers_="[admittance, 'skin[combin=true]']")
     path.write_text(claims_text(text.replace("line: 165", "line: 164")))
@@ -92,6 +98,24 @@ def test_the_quote_is_checked_against_the_paper_and_labels_against_the_registry(
     assert "claims[0].controllers[1]" in found and "combin" in found
     path.write_text(claims_text(claim("    kind: responds\n    share_at_least: 1.0\n", scenarios="[nosuch/*.yaml]")))
     assert any("claims[0].scenarios[0]: 'nosuch/*.yaml' matches no scenario file" in p for p in problems(path))
+    far = claim("    kind: responds\n    share_at_least: 1.0\n").replace("line: 165", "line: 900")
+    path.write_text(claims_text(far))
+    assert any("claims[0].quote.line: the paper has 199 lines" in p for p in problems(path))
+
+
+def test_without_the_papers_quotes_are_checked_against_the_kept_list(tmp_path, monkeypatch):
+    """A clone away from ../shared/seeds checks each quote against claims/quoted_lines.json, which holds the quotes
+    as found in the papers; where the papers are, that list must be current."""
+    shipped = sorted(p for p in (ROOT / "claims").glob("*.yaml") if p.name != "variants.yaml")
+    if S.PAPERS_DIR.is_dir():
+        kept = json.loads(S.QUOTED_LINES_FILE.read_text(encoding="utf-8"))
+        assert kept == S.checked_quotes(S.load_claims(shipped, controllers.params_for))
+    monkeypatch.setattr(S, "PAPERS_DIR", tmp_path / "no-papers")
+    assert len(S.load_claims(shipped, controllers.params_for)) == len(shipped)
+    path = tmp_path / "c.yaml"
+    edited = claim("    kind: responds\n    share_at_least: 1.0\n").replace("70 percent", "80 percent")
+    path.write_text(claims_text(edited))
+    assert any("quote.text: not among the quotes quoted_lines.json lists" in p for p in problems(path))
 
 
 def test_a_claim_id_in_two_files_is_found_whichever_files_follow(tmp_path):

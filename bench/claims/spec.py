@@ -10,6 +10,8 @@ to every scenario of every claim: sensor profiles, the contact skin body's prese
 from __future__ import annotations
 
 import glob
+import json
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any, Literal
@@ -41,8 +43,11 @@ from bench.util.yamlio import (
 )
 
 ID_PATTERN = r"^[a-z0-9][a-z0-9-]*$"
-SEEDS_DIR = ROOT.parent / "shared" / "seeds"  # the papers, as the brief ships them
 CLAIMS_DIR = ROOT / "claims"
+# The papers as the workplace ships them, beside the checkout (TOUCHBENCH_PAPERS overrides); a clone elsewhere
+# checks quotes against claims/quoted_lines.json: the quotes found in the papers when it was last generated.
+PAPERS_DIR = Path(os.environ.get("TOUCHBENCH_PAPERS", ROOT.parent / "shared" / "seeds"))
+QUOTED_LINES_FILE = CLAIMS_DIR / "quoted_lines.json"
 VARIANTS_FILE = CLAIMS_DIR / "variants.yaml"
 Aggregate = Literal["median", "mean", "min", "max"]
 # What a predicate can read: the numbers of a push, a run and a contact run (flags are `responds`' business).
@@ -58,7 +63,7 @@ class Quote(StrictModel):
     """The paper's words, where they come from."""
 
     text: str = Field(min_length=3)
-    file: str = Field(description="the seed file (in ../shared/seeds/)")
+    file: str = Field(description="the paper's file (in ../shared/seeds/)")
     line: int = Field(ge=1)
 
 
@@ -209,15 +214,8 @@ def claim_problems(loaded: LoadedClaims, params_for: ParamsFor) -> list[Problem]
         if claim.id in seen:
             at("id", message=f"claim id {claim.id!r} is used twice")
         seen.add(claim.id)
-        seed_file = SEEDS_DIR / claim.quote.file
-        if not seed_file.is_file():
-            at("quote", "file", message=f"no such seed file in {SEEDS_DIR}")
-        else:
-            lines = seed_file.read_text(encoding="utf-8").splitlines()
-            if claim.quote.line > len(lines):
-                at("quote", "line", message=f"the seed file has {len(lines)} lines")
-            elif _squash(claim.quote.text) not in _squash(lines[claim.quote.line - 1]):
-                at("quote", "text", message=f"not found on line {claim.quote.line} of {claim.quote.file}")
+        if (problem := quote_problem(claim.quote)) is not None:
+            at("quote", problem[0], message=problem[1])
         for j, item in enumerate(claim.scenarios):
             if isinstance(item, str) and not scenario_paths(item):
                 at("scenarios", j, message=f"{item!r} matches no scenario file")
@@ -238,6 +236,54 @@ def claim_problems(loaded: LoadedClaims, params_for: ParamsFor) -> list[Problem]
                 if name not in names:
                     at("order", j, message=f"{name!r} is none of the claim's scenarios")
     return problems
+
+
+def quote_problem(quote: Quote) -> tuple[str, str] | None:
+    """(the quote field at fault, why) when the quote is not on its line of the paper; None when it is. The paper
+    is read from PAPERS_DIR; without it (a clone elsewhere), the quote must be one QUOTED_LINES_FILE lists as
+    checked against the paper at that line."""
+    path = PAPERS_DIR / quote.file
+    if path.is_file():
+        lines = path.read_text(encoding="utf-8").splitlines()
+        if quote.line > len(lines):
+            return "line", f"the paper has {len(lines)} lines"
+        if _squash(quote.text) not in _squash(lines[quote.line - 1]):
+            return "text", f"not found on line {quote.line} of {quote.file}"
+        return None
+    checked = quoted_lines().get(quote.file)
+    if checked is None:
+        return "file", f"no such paper file in {PAPERS_DIR} (nor in {QUOTED_LINES_FILE.name})"
+    if _squash(quote.text) not in [_squash(t) for t in checked.get(str(quote.line), [])]:
+        return "text", (
+            f"not among the quotes {QUOTED_LINES_FILE.name} lists as on line {quote.line} of {quote.file} "
+            f"({PAPERS_DIR} is absent: regenerate it where the papers are)"
+        )
+    return None
+
+
+def checked_quotes(claims: list[LoadedClaims]) -> dict[str, dict[str, list[str]]]:
+    """QUOTED_LINES_FILE's content: per paper and line, the claims' quotes found there (PAPERS_DIR must hold the
+    papers; a quote that is not on its line raises)."""
+    checked: dict[str, dict[str, list[str]]] = {}
+    for item in claims:
+        for claim in item.spec.claims:
+            if (problem := quote_problem(claim.quote)) is not None:
+                raise ValueError(f"{item.path}: {claim.id}: quote.{problem[0]}: {problem[1]}")
+            texts = checked.setdefault(claim.quote.file, {}).setdefault(str(claim.quote.line), [])
+            if claim.quote.text not in texts:
+                texts.append(claim.quote.text)
+    return {
+        file: {line: sorted(texts) for line, texts in sorted(by_line.items(), key=lambda kv: int(kv[0]))}
+        for file, by_line in sorted(checked.items())
+    }
+
+
+def quoted_lines() -> dict[str, dict[str, list[str]]]:
+    """The quotes checked against the papers, kept with the claims: {paper file: {line: [quotes]}}."""
+    try:
+        return json.loads(QUOTED_LINES_FILE.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
 
 
 def _squash(text: str) -> str:
