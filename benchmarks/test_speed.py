@@ -9,14 +9,21 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bench.testing.benchmarking import ControlPeriodBench, PlainStepBench
+from bench.testing.benchmarking import ControlPeriodBench, EngineFloorBench, PlainStepBench
 
 pytestmark = pytest.mark.benchmark(group="control-period", warmup=True, min_rounds=200)
 
 
 def test_plain_step_baseline(benchmark):
-    """Baseline: 10 plain stepSimulation calls of an identical world (the same robot, nothing else)."""
+    """Baseline: 10 plain stepSimulation calls a period of an identical world (the same robot, nothing else)."""
     with PlainStepBench() as bench:
+        benchmark(bench.period)
+
+
+@pytest.mark.parametrize("mode", ["push", "torque"])
+def test_engine_floor(benchmark, mode):
+    """The floor: only the pybullet calls a period cannot avoid (velocity motors for push, torque commands)."""
+    with EngineFloorBench(mode) as bench:
         benchmark(bench.period)
 
 

@@ -42,6 +42,7 @@ STAGES = {
     "bench.claims": 13,
     "bench.reporting": 13,
     "bench.testing": 13,
+    "bench.benchmarking": 13,  # `python -m bench.benchmarking`: the speed report
     "bench.cli": 14,
     "bench.__main__": 14,
 }

@@ -25,15 +25,20 @@ class ResultsWriter:
     """The results directory: traces, one record file per finished run, and summary.json rebuilt from them.
 
     Each record is written (atomically, fsynced) after its trace, so a record on disk marks a finished run.
-    summary.json lists the records in job order; it is rewritten at most every `summary_interval_s` (0:
-    after every run) and by `write_summary()`, which callers make at the end or on an interrupt.
+    summary.json lists the records in job order; it is rewritten by `write_summary()`, which callers make at
+    the end or on an interrupt, and while runs finish at most every `summary_interval_s` (0: after every run),
+    the interval stretched to SUMMARY_COST_FACTOR times the last rewrite's cost: a rewrite grows with the
+    records, so without the stretch a large sweep's parent would do little but rewrite the summary (at most
+    1 / SUMMARY_COST_FACTOR of the time goes to it).
     """
+
+    SUMMARY_COST_FACTOR = 20.0
 
     def __init__(self, out_dir: Path, *, summary_interval_s: float = 0.0):
         self.out_dir = out_dir
         self.summary_interval_s = summary_interval_s
         self._records: dict[int, dict[str, Any]] = {}
-        self._last_summary = -math.inf
+        self._next_summary = -math.inf
         self.created = dt.datetime.now(dt.timezone.utc).replace(microsecond=0).isoformat().replace("+00:00", "Z")
         (out_dir / TRACES_DIR).mkdir(parents=True, exist_ok=True)
         (out_dir / RECORDS_DIR).mkdir(exist_ok=True)
@@ -56,7 +61,7 @@ class ResultsWriter:
     def keep(self, record: dict[str, Any], *, index: int | None = None) -> None:
         """Take a record (already on disk) into the summary at its job index (default: after the others)."""
         self._records[len(self._records) if index is None else index] = record
-        if time.monotonic() - self._last_summary >= self.summary_interval_s:
+        if self.summary_interval_s <= 0 or time.monotonic() >= self._next_summary:
             self.write_summary()
 
     def record_path(self, scenario: str, controller: str, seed: int, variant: str | None = None) -> Path:
@@ -91,6 +96,8 @@ class ResultsWriter:
         }
 
     def write_summary(self) -> None:
+        start = time.monotonic()
         text = json.dumps(json_safe(self.summary()), indent=2, allow_nan=False) + "\n"
         write_text_atomic(self.out_dir / SUMMARY_FILE, text)
-        self._last_summary = time.monotonic()
+        done = time.monotonic()
+        self._next_summary = done + max(self.summary_interval_s, self.SUMMARY_COST_FACTOR * (done - start))

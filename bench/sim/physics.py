@@ -154,6 +154,41 @@ class Physics:
         """Joint torques for the next step only (TORQUE_CONTROL; velocity motors must be off)."""
         self._client.setJointMotorControlArray(self._body, self._joints, pybullet.TORQUE_CONTROL, forces=tau_nm)
 
+    def engine_floor(self, link: int, steps: int, *, torque_mode: bool = False):
+        """The least pybullet work of one control period, as a function (the benchmarks' floor): one
+        getJointStates, then for a push period one velocity-motor command and steps x (applyExternalForce +
+        stepSimulation); in torque mode steps x (applyExternalForce + a torque command + stepSimulation)."""
+        c, body, joints = self._client, self._body, self._joints
+        states, motors, push, step = (
+            c.getJointStates,
+            c.setJointMotorControlArray,
+            c.applyExternalForce,
+            c.stepSimulation,
+        )
+        force, point, frame = [0.0, 30.0, 0.0], [0.0, 0.0, 0.0], pybullet.LINK_FRAME
+        zeros = [0.0] * len(joints)
+        if torque_mode:
+            torque = pybullet.TORQUE_CONTROL
+
+            def period() -> None:
+                states(body, joints)
+                for _ in range(steps):
+                    push(body, link, force, point, frame)
+                    motors(body, joints, torque, forces=zeros)
+                    step()
+
+            return period
+        velocity, efforts = pybullet.VELOCITY_CONTROL, self._motor_kwargs["forces"]
+
+        def period() -> None:
+            states(body, joints)
+            motors(body, joints, velocity, targetVelocities=zeros, forces=efforts)
+            for _ in range(steps):
+                push(body, link, force, point, frame)
+                step()
+
+        return period
+
     def apply_link_force(self, link: int, force_local: list[float], point_from_com_local: list[float]) -> None:
         """A force for the next step only, in the link's COM frame (LINK_FRAME: turns with the link)."""
         self._client.applyExternalForce(self._body, link, force_local, point_from_com_local, pybullet.LINK_FRAME)

@@ -1,8 +1,12 @@
 """Benchmark fixtures and the ratio report: speed as ratios against a baseline measured in the same run.
 
-`python -m bench.testing.benchmarking RESULTS.json` reads pytest-benchmark's JSON and prints each control
-period's median time over the baseline's (10 plain stepSimulation calls of an identical world), with
-PASS or FAIL against the bound. It exits 0 either way: shared machines are noisy, CI is not failed on it.
+`python -m bench.benchmarking RESULTS.json` reads pytest-benchmark's JSON and prints each control period's
+median time over the baseline's (10 plain stepSimulation calls of an identical world), with PASS or FAIL
+against the bound, and its overhead above the floor (the pybullet calls a period cannot avoid). It exits 0
+either way: shared machines are noisy, CI is not failed on it.
+
+Every period benchmark runs PERIODS_PER_ROUND periods per round (skin frames arrive in 2 of every 5 periods:
+40 Hz against 100 Hz), and the report gives times per period.
 """
 
 from __future__ import annotations
@@ -22,9 +26,12 @@ from bench.spec.scenario import LoadedScenario
 from bench.spec.sensors import TORQUE_PROFILES
 from bench.util.constants import PHYSICS_RATE_HZ
 
-BOUNDS = {"position": 3.0, "admittance": 3.0, "skin": 5.0, "hybrid": 8.0}
+BOUNDS = {"position": 2.0, "admittance": 2.5, "skin": 3.5, "hybrid": 4.5}
 BASELINE = "test_plain_step_baseline"
 PERIOD_TEST = "test_control_period"
+FLOOR_TEST = "test_engine_floor"
+FLOOR_OF = {"position": "push", "admittance": "push", "skin": "push", "hybrid": "torque"}  # the command mode
+PERIODS_PER_ROUND = 5
 BENCH_DURATION_S = 60.0
 
 
@@ -57,8 +64,8 @@ class ControlPeriodBench:
         self.ticks_per_period = round(controller.rate_hz / 100.0)
 
     def period(self) -> None:
-        """10 ms simulated: one tick of a 100 Hz controller, two of a 200 Hz one."""
-        for _ in range(self.ticks_per_period):
+        """PERIODS_PER_ROUND x 10 ms simulated: each one tick of a 100 Hz controller, two of a 200 Hz one."""
+        for _ in range(self.ticks_per_period * PERIODS_PER_ROUND):
             if self.episode.done:
                 self.episode.close()
                 self._new_episode()
@@ -82,7 +89,7 @@ class PlainStepBench:
 
     def period(self) -> None:
         step = self.world.physics.step
-        for _ in range(self.steps):
+        for _ in range(self.steps * PERIODS_PER_ROUND):
             step()
 
     def __enter__(self) -> PlainStepBench:
@@ -92,13 +99,38 @@ class PlainStepBench:
         self.world.close()
 
 
+class EngineFloorBench:
+    """The floor: the same world, and per period only the pybullet calls a period cannot avoid (one state read,
+    the motor command, 10 x (push force + step); in torque mode 10 x (push force + torque command + step))."""
+
+    def __init__(self, mode: str, robot_name: str = "jaco2dof"):
+        self.world = World(load_robot(robot_name), torque_control=mode == "torque")
+        self._period = self.world.physics.engine_floor(
+            self.world.link, round(PHYSICS_RATE_HZ / 100.0), torque_mode=mode == "torque"
+        )
+        gc.freeze()
+
+    def period(self) -> None:
+        for _ in range(PERIODS_PER_ROUND):
+            self._period()
+
+    def __enter__(self) -> EngineFloorBench:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.world.close()
+
+
 def ratio_report(results: dict) -> tuple[str, bool]:
-    """Lines `name: median us, ratio x (bound b) PASS|FAIL`, and whether every ratio is in bounds."""
+    """Lines `name: us per period, ratio x (bound b) PASS|FAIL, +us above the floor (f baselines)`, and whether
+    every ratio is in bounds."""
     medians = {b["name"]: b["stats"]["median"] for b in results["benchmarks"]}
     base = medians.get(BASELINE)
     if base is None:
         return (f"no baseline ({BASELINE}) in the results", False)
-    lines = [f"baseline {BASELINE}: {base * 1e6:.1f} us (10 plain stepSimulation calls)"]
+    per = PERIODS_PER_ROUND
+    lines = [f"baseline {BASELINE}: {base / per * 1e6:.1f} us a period (10 plain stepSimulation calls)"]
+    floors = {name.split("[", 1)[1].rstrip("]"): m for name, m in medians.items() if name.startswith(FLOOR_TEST)}
     ok = True
     for name, median in medians.items():
         if name == BASELINE:
@@ -109,6 +141,9 @@ def ratio_report(results: dict) -> tuple[str, bool]:
             ok = ok and verdict == "PASS"
             lines.append(f"{name}: speed-up {info['ratio']:.2f}x (bound >= {info['bound']:g}) {verdict}")
             continue
+        if name.startswith(FLOOR_TEST):
+            lines.append(f"{name}: {median / per * 1e6:.1f} us a period, ratio {median / base:.2f}x (the floor)")
+            continue
         if not name.startswith(PERIOD_TEST):
             lines.append(f"{name}: {median * 1e6:.1f} us (absolute, not a ratio)")
             continue
@@ -118,14 +153,18 @@ def ratio_report(results: dict) -> tuple[str, bool]:
         verdict = "" if bound is None else ("PASS" if ratio <= bound else "FAIL")
         ok = ok and verdict != "FAIL"
         bound_text = "" if bound is None else f" (bound {bound:g})"
-        lines.append(f"{name}: {median * 1e6:.1f} us, ratio {ratio:.2f}x{bound_text} {verdict}".rstrip())
+        line = f"{name}: {median / per * 1e6:.1f} us a period, ratio {ratio:.2f}x{bound_text} {verdict}".rstrip()
+        floor = floors.get(FLOOR_OF.get(controller, ""))
+        if floor is not None:
+            line += f"; {(median - floor) / per * 1e6:.1f} us above the floor ({(median - floor) / base:.2f} baselines)"
+        lines.append(line)
     return "\n".join(lines), ok
 
 
 def main(argv: list[str] | None = None) -> int:
     args = sys.argv[1:] if argv is None else argv
     if len(args) != 1:
-        print("usage: python -m bench.testing.benchmarking BENCHMARK.json", file=sys.stderr)
+        print("usage: python -m bench.benchmarking BENCHMARK.json", file=sys.stderr)
         return 2
     text, ok = ratio_report(json.loads(Path(args[0]).read_text()))
     print(text)

@@ -1,0 +1,45 @@
+"""The speed report (`python -m bench.benchmarking`) and the engine floor it measures overhead against."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from bench.testing.benchmarking import PERIODS_PER_ROUND, EngineFloorBench, ratio_report
+
+
+def bench_json(medians_us: dict[str, float]) -> dict:
+    return {"benchmarks": [{"name": n, "stats": {"median": m * 1e-6}, "extra_info": {}} for n, m in medians_us.items()]}
+
+
+def test_the_report_gives_ratios_per_period_and_the_overhead_above_each_mode_s_floor():
+    per = PERIODS_PER_ROUND
+    text, ok = ratio_report(
+        bench_json(
+            {
+                "test_plain_step_baseline": 30.0 * per,
+                "test_engine_floor[push]": 39.0 * per,
+                "test_engine_floor[torque]": 45.0 * per,
+                "test_control_period[position]": 57.0 * per,
+                "test_control_period[hybrid]": 150.0 * per,
+            }
+        )
+    )
+    lines = dict(line.split(": ", 1) for line in text.splitlines())
+    assert lines["test_engine_floor[push]"] == "39.0 us a period, ratio 1.30x (the floor)"
+    assert lines["test_control_period[position]"] == (
+        "57.0 us a period, ratio 1.90x (bound 2) PASS; 18.0 us above the floor (0.60 baselines)"
+    )
+    assert lines["test_control_period[hybrid]"].startswith("150.0 us a period, ratio 5.00x (bound 4.5) FAIL")
+    assert lines["test_control_period[hybrid]"].endswith("105.0 us above the floor (3.50 baselines)")  # torque's floor
+    assert ok is False
+
+
+def test_the_floor_pushes_and_steps_the_same_world():
+    for mode in ("push", "torque"):
+        with EngineFloorBench(mode) as bench:
+            before = bench.world.joint_states().q_rad.copy()
+            for _ in range(20):
+                bench.period()
+            moved = np.abs(bench.world.joint_states().q_rad - before).max()
+        # the floor's 30 N push moves the free (torque-mode) arm; the held arm's velocity motors hold it
+        assert (moved > 0.05) if mode == "torque" else (moved < 0.05), (mode, moved)
