@@ -214,9 +214,12 @@ def _execute(args: argparse.Namespace, executor, jobs: list, scenarios, out: Pat
     writer = ResultsWriter(out, summary_interval_s=1.0)
     progress = None
     try:
-        prepare_shared(
-            jobs, scenarios if callable(scenarios) else {s.name: s for s in scenarios}, workers=_local_workers(args)
-        )
+        training = _TrainingProgress()
+        try:
+            by_name = scenarios if callable(scenarios) else {s.name: s for s in scenarios}
+            prepare_shared(jobs, by_name, workers=_local_workers(args), progress=training)
+        finally:
+            training.close()
         try:
             executor.start()
         except (OSError, TimeoutError) as exc:
@@ -343,6 +346,33 @@ class _Progress:
             self.bar = None
 
 
+class _TrainingProgress:
+    """A skin model's training as its own stage on a terminal (stderr): the session's chunks, then the fit."""
+
+    def __init__(self):
+        self.bar = None
+
+    def __call__(self, stage: str, done: int, total: int) -> None:
+        if not sys.stderr.isatty():
+            return
+        if self.bar is None:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, desc="training a skin model", file=sys.stderr, unit="chunk", leave=False)
+        if stage == "session":
+            self.bar.set_description_str("training a skin model: the touch session", refresh=False)
+            self.bar.update(done - self.bar.n)
+        elif done < total:
+            self.bar.set_description_str("training a skin model: fitting the SOM and the LMS neurons")
+        else:
+            self.close()
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
+
+
 def _progress(total: int) -> _Progress:
     """A progress bar on a terminal (stderr), none otherwise."""
     return _Progress(total)
@@ -390,7 +420,11 @@ def cmd_train_skin(args: argparse.Namespace) -> int:
         return EXIT_INVALID
     config = TrainingConfig(touches=args.touches, seed=args.seed, torque_source=args.torque_source)
     start = time.perf_counter()
-    model = train(config, workers=args.workers or os.cpu_count() or 1)
+    training = _TrainingProgress()
+    try:
+        model = train(config, workers=args.workers or os.cpu_count() or 1, progress=training)
+    finally:
+        training.close()
     out = args.out or default_model_path(config)
     model.save(out)
     meta = model.metadata

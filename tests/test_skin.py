@@ -172,10 +172,24 @@ def test_the_session_recorded_on_two_processes_is_the_serial_one_bit_for_bit():
     import dataclasses
 
     config = TrainingConfig(touches=100, seed=5)
-    serial, parallel = record_session(config), record_session(config, workers=2)
+    told = []
+    serial = record_session(config)
+    parallel = record_session(config, workers=2, progress=lambda *stage: told.append(stage))
     for field in dataclasses.fields(serial):
         np.testing.assert_array_equal(getattr(serial, field.name), getattr(parallel, field.name))
     assert len(set(serial.touch[serial.touch >= 0])) > 50  # both chunks are in it
+    assert told == [("session", 1, 2), ("session", 2, 2)]  # training is its own stage of the progress bar
+
+
+def test_the_model_file_is_byte_identical_for_one_and_two_workers(tmp_path):
+    from bench.training.session import train
+
+    config = TrainingConfig(touches=100, seed=6, som_epochs=1, lms_epochs=1)
+    train(config, workers=1).save(tmp_path / "one.npz")
+    train(config, workers=2).save(tmp_path / "two.npz")
+    assert (tmp_path / "one.npz").read_bytes() == (tmp_path / "two.npz").read_bytes()
+    again = NeuralSkinModel.load(tmp_path / "two.npz")  # np.load still reads it
+    assert again.metadata["touched_frames"] > 0 and again.som.weights_.shape == (256, 208)
 
 
 def test_a_skin_run_records_its_model(tmp_path):

@@ -14,12 +14,15 @@ from bench.sensors.eit_skin import skin_model_for
 from bench.skin.store import DEFAULT_TRAINING, TrainingConfig, default_model_path
 from bench.spec.scenario import LoadedScenario, effective_overrides
 from bench.spec.sensors import DEFAULT_SKIN_PROFILE, SkinProfile
-from bench.training.session import default_model
+from bench.training.session import TrainingProgress, default_model
 from bench.util.paths import cache_dir
 
 
 def prepare_skin_model(
-    profile: SkinProfile = DEFAULT_SKIN_PROFILE, config: TrainingConfig = DEFAULT_TRAINING, workers: int = 1
+    profile: SkinProfile = DEFAULT_SKIN_PROFILE,
+    config: TrainingConfig = DEFAULT_TRAINING,
+    workers: int = 1,
+    progress: TrainingProgress | None = None,
 ) -> str:
     """Train this training's model for a skin of this profile into the cache if it is not there yet (one per skin
     fingerprint and training; its session recorded on `workers` processes); what was prepared, for the log."""
@@ -31,12 +34,16 @@ def prepare_skin_model(
             f"touchbench: training a skin model for {which} once on {workers} process(es) (cached in {cache_dir()})",
             file=sys.stderr,
         )
-    default_model(profile, config, workers)
+    default_model(profile, config, workers, progress)
     return f"skin model {default_model_path(config, profile).name}"
 
 
 def prepare_for(
-    scenario: LoadedScenario, cls: type, options: Mapping[str, Mapping[str, Any]] | None = None, workers: int = 1
+    scenario: LoadedScenario,
+    cls: type,
+    options: Mapping[str, Mapping[str, Any]] | None = None,
+    workers: int = 1,
+    progress: TrainingProgress | None = None,
 ) -> list[str]:
     """What one controller class needs prepared for runs of this scenario (nothing if it does not support it)."""
     if cls.unsupported_reason(scenario.robot, scenario.kind) is not None:
@@ -53,7 +60,7 @@ def prepare_for(
     training = getattr(cls, "skin_model_training", None)
     config = training(params, scenario.sensor_profiles) if training is not None else None
     if config is not None:
-        prepared.append(prepare_skin_model(skin, config, workers))
+        prepared.append(prepare_skin_model(skin, config, workers, progress))
     return prepared
 
 
@@ -61,9 +68,10 @@ def prepare_shared(
     jobs: Sequence[RunJob],
     scenarios: Mapping[str, LoadedScenario] | Callable[[RunJob], LoadedScenario],
     workers: int = 1,
+    progress: TrainingProgress | None = None,
 ) -> list[str]:
-    """Prepare, once each, what the jobs' runs share (a skin model's training on `workers` processes); returns
-    what was prepared, for the log."""
+    """Prepare, once each, what the jobs' runs share (a skin model's training on `workers` processes, told to
+    `progress`); returns what was prepared, for the log."""
     prepared: list[str] = []
     seen: set[tuple] = set()
     for job in jobs:
@@ -85,5 +93,5 @@ def prepare_shared(
             cls = controllers.get(job.name)
         except KeyError:
             continue
-        prepared += prepare_for(scenario, cls, options, workers)
+        prepared += prepare_for(scenario, cls, options, workers, progress)
     return list(dict.fromkeys(prepared))

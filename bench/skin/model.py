@@ -89,17 +89,23 @@ class NeuralSkinModel:
         return np.argmin(distances, axis=1), outputs
 
     def save(self, path: Path) -> None:
+        """An .npz (np.load reads it) whose bytes depend on the model only: its zip entries carry a fixed date, so
+        the same training gives the same file, on any number of workers and at any time."""
+        arrays = {
+            "som_weights": self.som.weights_,
+            "som_grid": np.array([self.som.n_rows, self.som.n_cols]),
+            "lms_weights": self.lms.weights_,
+            "lms_errors": np.array(self.lms.errors_),
+            "baseline_v": self.baseline_v,
+            "scalars": np.array([self.input_scale_v, self.touch_threshold_v]),
+            "metadata": np.array(json.dumps({**self.metadata, "format": FORMAT_VERSION}, sort_keys=True)),
+        }
         buffer = io.BytesIO()
-        np.savez(
-            buffer,
-            som_weights=self.som.weights_,
-            som_grid=np.array([self.som.n_rows, self.som.n_cols]),
-            lms_weights=self.lms.weights_,
-            lms_errors=np.array(self.lms.errors_),
-            baseline_v=self.baseline_v,
-            scalars=np.array([self.input_scale_v, self.touch_threshold_v]),
-            metadata=np.array(json.dumps({**self.metadata, "format": FORMAT_VERSION}, sort_keys=True)),
-        )
+        with zipfile.ZipFile(buffer, "w", zipfile.ZIP_STORED) as archive:
+            for name, array in arrays.items():
+                entry = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
+                with archive.open(entry, "w", force_zip64=True) as handle:
+                    np.lib.format.write_array(handle, np.asanyarray(array), allow_pickle=False)
         write_bytes_atomic(path, buffer.getvalue())
 
     @classmethod

@@ -11,7 +11,7 @@ torque is an ablation, labelled as such in the model's metadata.
 from __future__ import annotations
 
 import dataclasses
-import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from importlib.metadata import version
 from pathlib import Path
@@ -35,6 +35,8 @@ from bench.spec.robot import RobotDescriptor, load_robot
 from bench.spec.scenario import LoadedScenario
 from bench.spec.sensors import DEFAULT_SKIN_PROFILE, TORQUE_PROFILES, SkinProfile
 
+# What a training reports as it goes: (stage, done, total), stage "session" per chunk, then "fit".
+TrainingProgress = Callable[[str, int, int], None]
 GAP_S = 0.25
 CHUNK_TOUCHES = 50  # touches per simulated chunk (a fresh world each; bounded trace width)
 # "no touch" threshold: a frame's dV RMS over the 208 values must exceed this many noise floors. For a
@@ -113,11 +115,13 @@ def record_session(
     seed: int | None = None,
     profile: SkinProfile = DEFAULT_SKIN_PROFILE,
     workers: int = 1,
+    progress: TrainingProgress | None = None,
 ) -> Recording:
     """Simulate the session in chunks on the held arm and collect frames with their ground truth. Its random
     streams come from the training branch of the seed (bench.episode.seeds): no run shares them. The chunks
     are independent (a fresh world and stream each), so `workers` processes record them in parallel and the
-    recording is the same, bit for bit, for any number of workers."""
+    recording is the same, bit for bit, for any number of workers. `progress("session", done, total)` after
+    each chunk."""
     robot = load_robot(config.robot)
     seed = config.seed if seed is None else seed
     n_touches = config.touches if n_touches is None else n_touches
@@ -136,10 +140,20 @@ def record_session(
         single_threaded_numerics()
         context = multiprocessing.get_context("spawn")  # PyBullet state must not be forked
         with ProcessPoolExecutor(min(workers, len(chunks)), mp_context=context) as pool:
-            parts = list(pool.map(_record_chunk, chunks))
+            parts = _counted(pool.map(_record_chunk, chunks), len(chunks), progress)
     else:
-        parts = [_record_chunk(chunk) for chunk in chunks]
+        parts = _counted(map(_record_chunk, chunks), len(chunks), progress)
     return Recording(*(np.concatenate([getattr(p, f.name) for p in parts]) for f in dataclasses.fields(Recording)))
+
+
+def _counted(parts, total: int, progress: TrainingProgress | None) -> list[Recording]:
+    """The chunks' recordings in order, telling `progress` of each as it arrives."""
+    out = []
+    for part in parts:
+        out.append(part)
+        if progress is not None:
+            progress("session", len(out), total)
+    return out
 
 
 @dataclass(frozen=True)
@@ -239,23 +253,33 @@ def fit_model(
     return NeuralSkinModel(som, lms, baseline, scale, threshold, metadata)
 
 
-def train(config: TrainingConfig, profile: SkinProfile = DEFAULT_SKIN_PROFILE, workers: int = 1) -> NeuralSkinModel:
-    """Record the session (on `workers` processes) on a skin of this profile and fit the model; timing goes
-    into the metadata."""
-    start = time.perf_counter()
-    recording = record_session(config, profile=profile, workers=workers)
-    recorded = time.perf_counter()
+def train(
+    config: TrainingConfig,
+    profile: SkinProfile = DEFAULT_SKIN_PROFILE,
+    workers: int = 1,
+    progress: TrainingProgress | None = None,
+) -> NeuralSkinModel:
+    """Record the session (on `workers` processes) on a skin of this profile and fit the model. `progress` hears
+    of each chunk ("session") and of the fit ("fit", 0 then 1 of 1). No timing goes into the model: its file
+    is the same, byte for byte, for the same training."""
+    recording = record_session(config, profile=profile, workers=workers, progress=progress)
+    if progress is not None:
+        progress("fit", 0, 1)
     model = fit_model(recording, config, profile)
-    model.metadata["seconds"] = {"session": recorded - start, "fit": time.perf_counter() - recorded}
+    if progress is not None:
+        progress("fit", 1, 1)
     return model
 
 
 def default_model(
-    profile: SkinProfile = DEFAULT_SKIN_PROFILE, config: TrainingConfig = DEFAULT_TRAINING, workers: int = 1
+    profile: SkinProfile = DEFAULT_SKIN_PROFILE,
+    config: TrainingConfig = DEFAULT_TRAINING,
+    workers: int = 1,
+    progress: TrainingProgress | None = None,
 ) -> Path:
     """This training's model for a skin of this profile: trained deterministically on first need (on `workers`
     processes), then cached (one model per skin fingerprint and training)."""
     path = default_model_path(config, profile)
     if not path.exists():
-        train(config, profile, workers).save(path)
+        train(config, profile, workers, progress).save(path)
     return path
