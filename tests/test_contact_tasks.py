@@ -391,3 +391,12 @@ def test_bad_surfaces_name_the_field(write_scenario, skin, field, message):
     with pytest.raises(InputError) as info:
         load_scenario(write_scenario(f"kind: contact\nduration: 2.0\nskin: {skin}\n"))
     assert field in str(info.value) and message in str(info.value), str(info.value)
+
+
+def test_the_printed_contact_table_names_each_skin_by_preset_or_material_and_shape():
+    from bench.analysis.tables import _skin_text
+
+    assert _skin_text("hard") == "hard"
+    assert _skin_text({"preset": "soft", "surface": "convex", "material": "skin"}) == "soft convex"
+    assert _skin_text({"preset": None, "surface": "concave", "material": "rigid"}) == "rigid concave"
+    assert _skin_text({"preset": None, "surface": "flat", "material": "skin"}) == "custom flat"

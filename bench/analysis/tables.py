@@ -111,14 +111,21 @@ def contact_table(runs: list[dict[str, Any]], controllers: list[str] | None = No
         for key, _, spec in CONTACT_COLUMNS:
             value = metrics.get(key)
             cells.append(_fmt(value * 1000 if key == "path_error_m" and value is not None else value, spec))
-        skin = metrics.get("skin") if isinstance(metrics.get("skin"), str) else "custom"
-        rows.append([run["scenario"], run["controller"], skin, run["status"], *cells])
+        rows.append([run["scenario"], run["controller"], _skin_text(metrics.get("skin")), run["status"], *cells])
     legend = (
         "rmse_N: RMS of true normal force - desired, from first contact; overshoot_N: largest excess over the "
         "desired force in the first second of contact; settle_s: from first contact into the settling band; "
         "path_mm: RMS tracking error along the path"
     )
     return "\n".join([*_layout(rows, 1), "", legend])
+
+
+def _skin_text(skin: Any) -> str:
+    """A contact run's skin body in a word or two: its preset's name, else its material and shape (Fig. 2)."""
+    if isinstance(skin, str) or skin is None:
+        return skin or "-"
+    what = "rigid" if skin.get("material") == "rigid" else (skin.get("preset") or "custom")
+    return f"{what} {skin.get('surface', 'flat')}"
 
 
 def kind_tables(runs: list[dict[str, Any]], controllers: list[str]) -> str:
