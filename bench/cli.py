@@ -486,9 +486,7 @@ def cmd_claims(args: argparse.Namespace) -> int:
     except _UsageError as exc:
         print(f"touchbench: {exc}", file=sys.stderr)
         return EXIT_INVALID
-    files = args.files or sorted(
-        p for p in claims_spec.CLAIMS_DIR.glob("*.yaml") if p.resolve() != claims_spec.VARIANTS_FILE.resolve()
-    )
+    files = args.files or claims_spec.shipped_claims_files()
     try:
         loaded = claims_spec.load_claims(files, controllers.params_for)
         variants = claims_spec.load_variants(args.variants or claims_spec.VARIANTS_FILE, controllers.params_for)

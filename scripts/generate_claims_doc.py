@@ -31,11 +31,10 @@ def main(argv: list[str] | None = None) -> int:
     sys.path.insert(0, str(ROOT))
     from bench import controllers
     from bench.claims import spec
-    from bench.reporting.snippets import fill_blocks, marked_blocks
+    from bench.reporting.snippets import marked_blocks, refill_docs
     from bench.results.keys import code_version
 
-    files = sorted(p for p in spec.CLAIMS_DIR.glob("*.yaml") if p.resolve() != spec.VARIANTS_FILE.resolve())
-    cited = spec.checked_quotes(spec.load_claims(files, controllers.params_for))
+    cited = spec.checked_quotes(spec.load_claims(spec.shipped_claims_files(), controllers.params_for))
     spec.QUOTED_LINES_FILE.write_text(json.dumps(cited, indent=2, ensure_ascii=False) + "\n", encoding="utf-8")
     print(f"wrote {spec.QUOTED_LINES_FILE.relative_to(ROOT)} (the quotes checked, for clones without the papers)")
     with tempfile.TemporaryDirectory(prefix="touchbench-claims-") as tmp:
@@ -54,14 +53,8 @@ def main(argv: list[str] | None = None) -> int:
     )
     CLAIMS_DOC.write_text(header + text, encoding="utf-8")
     table = marked_blocks(text)["verdicts"].rstrip("\n")
-    for doc in [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]:
-        if doc == CLAIMS_DOC:
-            continue
-        old = doc.read_text(encoding="utf-8")
-        new = fill_blocks(old, {"verdicts": table})
-        if new != old:
-            doc.write_text(new, encoding="utf-8")
-            print(f"refilled {doc.relative_to(ROOT)}")
+    for doc in refill_docs([ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))], {"verdicts": table}):
+        print(f"refilled {doc.relative_to(ROOT)}")
     print(f"wrote {CLAIMS_DOC.relative_to(ROOT)}")
     return 0
 

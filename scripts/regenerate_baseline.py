@@ -35,7 +35,7 @@ def _stable(record: dict) -> dict:
 
 def main() -> int:
     sys.path.insert(0, str(ROOT))
-    from bench.reporting.snippets import fill_blocks, snippets
+    from bench.reporting.snippets import refill_docs, snippets
 
     with tempfile.TemporaryDirectory(prefix="touchbench-baseline-") as tmp:
         out = Path(tmp) / "suite"
@@ -56,12 +56,8 @@ def main() -> int:
             data = _stable(json.loads(record.read_text(encoding="utf-8")))
             (BASELINE / "runs" / record.name).write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")
     tables = snippets([BASELINE])
-    for doc in DOCS:
-        text = doc.read_text(encoding="utf-8")
-        filled = fill_blocks(text, tables)
-        if filled != text:
-            doc.write_text(filled, encoding="utf-8")
-            print(f"refilled {doc.relative_to(ROOT)}")
+    for doc in refill_docs(DOCS, tables):
+        print(f"refilled {doc.relative_to(ROOT)}")
     print(f"baseline: {len(summary['runs'])} runs in {BASELINE.relative_to(ROOT)}; commit it with the reason")
     return 0
 

@@ -106,7 +106,7 @@ def test_the_quote_is_checked_against_the_paper_and_labels_against_the_registry(
 def test_without_the_papers_quotes_are_checked_against_the_kept_list(tmp_path, monkeypatch):
     """A clone away from ../shared/seeds checks each quote against claims/quoted_lines.json, which holds the quotes
     as found in the papers; where the papers are, that list must be current."""
-    shipped = sorted(p for p in (ROOT / "claims").glob("*.yaml") if p.name != "variants.yaml")
+    shipped = S.shipped_claims_files()
     if S.PAPERS_DIR.is_dir():
         kept = json.loads(S.QUOTED_LINES_FILE.read_text(encoding="utf-8"))
         assert kept == S.checked_quotes(S.load_claims(shipped, controllers.params_for))
@@ -448,7 +448,7 @@ def test_the_report_shows_the_claims_table(tiny_claims, tmp_path):
 
 
 def test_the_shipped_claims_and_variants_load():
-    files = sorted(p for p in (ROOT / "claims").glob("*.yaml") if p.name != "variants.yaml")
+    files = S.shipped_claims_files()
     loaded = S.load_claims(files, controllers.params_for)
     ids = [c.id for item in loaded for c in item.spec.claims]
     assert len(ids) == len(set(ids)) >= 20

@@ -22,9 +22,9 @@ def test_the_docs_quote_the_generated_verdicts():
 
 def test_the_generated_verdicts_cover_every_shipped_claim():
     from bench import controllers
-    from bench.claims.spec import load_claims
+    from bench.claims.spec import load_claims, shipped_claims_files
 
-    files = sorted(p for p in (ROOT / "claims").glob("*.yaml") if p.name != "variants.yaml")
+    files = shipped_claims_files()
     ids = [c.id for item in load_claims(files, controllers.params_for) for c in item.spec.claims]
     table = marked_blocks((ROOT / "docs" / "claims.md").read_text(encoding="utf-8"))["verdicts"]
     rows = [line.split("|")[1].strip().removesuffix(" (calibration)") for line in table.splitlines()[2:]]

@@ -12,13 +12,15 @@ from typing import Any
 
 from bench.claims.spec import LoadedClaims, Variant, file_scenario_name, scenario_paths
 from bench.execution.jobs import RunJob, make_jobs
+from bench.spec.contact import ContactSensors
 from bench.spec.kinds import CONTACT, DEFAULT_KIND, PUSH
+from bench.spec.push import Sensors
 from bench.spec.scenario import LoadedScenario, ParamsFor, load_scenario_text
 from bench.spec.sensors import DEFAULT, SENSOR_PROFILES
 from bench.spec.skin_body import SKIN_PRESETS
 from bench.util.yamlio import InputError, Loc, Positions, Problem, dump_yaml, load_yaml, position_of
 
-SENSORS_OF_KIND = {PUSH: ("torque", "skin", "taxels"), CONTACT: ("ft", "pad")}
+SENSORS_OF_KIND = {PUSH: tuple(Sensors.model_fields), CONTACT: tuple(ContactSensors.model_fields)}  # each kind's
 
 
 @dataclass

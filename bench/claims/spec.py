@@ -304,6 +304,11 @@ def file_scenario_name(path: Path) -> str:
     return str(data.get("name") or path.stem) if isinstance(data, dict) else path.stem
 
 
+def shipped_claims_files() -> list[Path]:
+    """The claims files `touchbench claims` reads by default: claims/*.yaml but the variants file."""
+    return sorted(p for p in CLAIMS_DIR.glob("*.yaml") if p.resolve() != VARIANTS_FILE.resolve())
+
+
 def scenario_paths(pattern: str) -> list[Path]:
     """A claim's scenario entry as files: a path or a glob, relative to the repository."""
     matches = sorted(Path(p) for p in glob.glob(str(ROOT / pattern), recursive=True))

@@ -116,7 +116,6 @@ class PushTask(Task):
         self._effort = [SATURATION_SHARE * lim.effort_nm for lim in self.robot.limits]
         self._effort_limit = [lim.effort_nm for lim in self.robot.limits]  # a push beyond it no motor can hold
         self._least_effort = min(self._effort)
-        self._any_saturated = False
         self._speed_cap = [lim.velocity_rad_s for lim in self.robot.limits]
         self._saturated = [0] * self.robot.dof  # consecutive samples each joint's motor was overpowered
         self._coasting = False  # overpowered, until every joint is back under its speed limit
@@ -235,18 +234,16 @@ class PushTask(Task):
         outcome, not a blown-up simulation). The `overpowered` metric counts the motor's saturation only."""
         motor_list = motor.tolist()
         if tau_push is None or max(map(abs, motor_list)) < self._least_effort:  # the usual sample: nothing to count
-            if self._any_saturated:
+            if any(self._saturated):
                 self._saturated = [0] * len(motor_list)
-                self._any_saturated = False
             unholdable = tau_push is not None and self._unholdable(qdot.tolist(), tau_push.tolist())
         else:
             qd_list, drive_list = qdot.tolist(), tau_push.tolist()
             for j, (tau, qd, drive) in enumerate(zip(motor_list, qd_list, drive_list, strict=True)):
                 driven = qd * drive > 0.0
                 self._saturated[j] = self._saturated[j] + 1 if driven and abs(tau) >= self._effort[j] else 0
-            self._any_saturated = max(self._saturated) > 0
             unholdable = self._unholdable(qd_list, drive_list)
-        if unholdable or (self._any_saturated and max(self._saturated) >= SATURATED_SAMPLES):
+        if unholdable or max(self._saturated) >= SATURATED_SAMPLES:
             self._coasting = True
         elif self._coasting and all(abs(qd) <= cap for qd, cap in zip(qdot.tolist(), self._speed_cap, strict=True)):
             self._coasting = False

@@ -82,3 +82,15 @@ def fill_blocks(text: str, tables: dict[str, str]) -> str:
     for name, table in tables.items():
         text = _block(name).sub(lambda m, table=table: m.group(1) + table + "\n" + m.group(3), text)
     return text
+
+
+def refill_docs(docs: Sequence[Path], tables: dict[str, str]) -> list[Path]:
+    """Refill the marked blocks of these Markdown files from the tables; the files that changed."""
+    changed = []
+    for doc in docs:
+        text = doc.read_text(encoding="utf-8")
+        filled = fill_blocks(text, tables)
+        if filled != text:
+            doc.write_text(filled, encoding="utf-8")
+            changed.append(doc)
+    return changed

@@ -37,15 +37,16 @@ def contact_radius_m(tip_radius_m: float, indentation_m: float) -> float:
 
 
 def effective_radius_m(tip_radius_m: float, skin) -> float:
-    """Hertz's effective radius of the tip on the surface: 1/R = 1/R_tip + 1/R_s (convex), - 1/R_s (concave)."""
-    return 1.0 / (1.0 / tip_radius_m + skin.curvature_per_m)
+    """Hertz's effective radius of the tip on the surface: 1/R = 1/R_tip + 1/R_s (convex), - 1/R_s (concave);
+    skin None is flat."""
+    return 1.0 / (1.0 / tip_radius_m + (0.0 if skin is None else skin.curvature_per_m))
 
 
 def patch_radius_m(tip_radius_m: float, skin, indentation_m: float, force_n: float) -> float:
     """The disc the tip presses: on skin, sqrt(R_eff delta) with the skin's indentation; on a rigid object, the
-    pad's own Hertz contact (3 F R_eff / (4 E*))^(1/3). At least MIN_RADIUS_M."""
+    pad's own Hertz contact (3 F R_eff / (4 E*))^(1/3). At least MIN_RADIUS_M. Skin None is flat skin."""
     r_eff = effective_radius_m(tip_radius_m, skin)
-    if skin.material == "rigid":
+    if skin is not None and skin.material == "rigid":
         radius = (3.0 * max(force_n, 0.0) * r_eff / (4.0 * PAD_EFFECTIVE_MODULUS_PA)) ** (1.0 / 3.0)
         return max(radius, MIN_RADIUS_M)
     return contact_radius_m(r_eff, indentation_m)
@@ -65,10 +66,7 @@ def pad_patch(tool, point_tool: np.ndarray, force_n: float, indentation_m: float
     axis, along, across = _pad_axes(tool)
     r = np.asarray(point_tool, dtype=float) - np.asarray(tool.tip_centre_m, dtype=float)
     angle = math.atan2(float(r @ along), float(r @ axis))
-    if skin is None:
-        radius = contact_radius_m(tool.tip_radius_m, indentation_m)
-    else:
-        radius = patch_radius_m(tool.tip_radius_m, skin, indentation_m, force_n)
+    radius = patch_radius_m(tool.tip_radius_m, skin, indentation_m, force_n)
     u = grid.sheet.length_m / 2 + tool.tip_radius_m * angle
     v = grid.sheet.width_m / 2 + float(r @ across)
     return Patch(u, v, radius, force_n / (math.pi * radius * radius))

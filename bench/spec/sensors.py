@@ -16,7 +16,7 @@ import hashlib
 import json
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Any, Literal, TypeVar
 
 import pydantic
 from pydantic import Field, model_validator
@@ -72,6 +72,21 @@ class TorqueSensorProfile(StrictModel):
 # Kinova publishes no noise figures for the Jaco's joint torque sensors that we could cite; the `jaco`
 # numbers are ASSUMPTIONS of the right order for strain-gauge actuator torque sensing read through the
 # 100 Hz firmware loop (paper II-A: the firmware works every 10 ms).
+ProfileT = TypeVar("ProfileT", bound=StrictModel)
+# The imperfection families every sensor's profile names with these stems (docs/robot-and-sensors.md).
+IMPERFECTION_STEMS = (
+    "delay_s", "noise_std_", "bias_std_", "bias_drift_", "quantum_", "hysteresis_width", "creep_fraction",
+    "gain_spread", "dead_cell_fraction",
+)  # fmt: skip
+
+
+def without_imperfections(profile: ProfileT, **kept: Any) -> ProfileT:
+    """A sensor's `ideal` profile: this one with every imperfection family at zero (latency, noise, offset, drift,
+    quantisation, hysteresis, creep, gain spread, dead cells); rates and detection thresholds stay, or `kept`."""
+    zeroed = {name: 0.0 for name in type(profile).model_fields if name.startswith(IMPERFECTION_STEMS)}
+    return type(profile).model_validate({**profile.model_dump(), **zeroed, **kept})
+
+
 TORQUE_PROFILES: dict[str, TorqueSensorProfile] = {
     "jaco": TorqueSensorProfile(
         rate_hz=100.0,  # paper II-A: the Jaco firmware cycle is 10 ms
@@ -81,15 +96,8 @@ TORQUE_PROFILES: dict[str, TorqueSensorProfile] = {
         quantum_nm=0.05,  # ASSUMPTION: resolution of the reported torque
         delay_s=0.02,  # ASSUMPTION: two firmware cycles from gauge to the host
     ),
-    "ideal": TorqueSensorProfile(
-        rate_hz=100.0,
-        noise_std_nm=0.0,
-        bias_std_nm=0.0,
-        bias_drift_nm_per_sqrt_s=0.0,
-        quantum_nm=0.0,
-        delay_s=0.0,
-    ),
 }
+TORQUE_PROFILES["ideal"] = without_imperfections(TORQUE_PROFILES["jaco"])
 
 
 # --- F/T sensor (bench.sensors.ft) ---
@@ -119,17 +127,7 @@ class FTProfile(StrictModel):
 
 
 DEFAULT_FT_PROFILE = FTProfile()
-IDEAL_FT_PROFILE = FTProfile(
-    delay_s=0.0,
-    noise_std_n=0.0,
-    noise_std_nm=0.0,
-    bias_std_n=0.0,
-    bias_std_nm=0.0,
-    bias_drift_n_per_sqrt_s=0.0,
-    bias_drift_nm_per_sqrt_s=0.0,
-    quantum_n=0.0,
-    quantum_nm=0.0,
-)
+IDEAL_FT_PROFILE = without_imperfections(DEFAULT_FT_PROFILE)
 
 
 # --- EIT skin (bench.sensors.eit_skin) ---
@@ -194,15 +192,9 @@ class SkinProfile(StrictModel):
 
 
 DEFAULT_SKIN_PROFILE = SkinProfile()
-IDEAL_SKIN_PROFILE = SkinProfile(
-    delay_s=0.0,
-    hysteresis_width=0.0,
-    creep_fraction=0.0,
-    quantum_v=0.0,
-    noise_std_v=0.0,
-    bias_std_v=0.0,
-    bias_drift_v_per_sqrt_s=0.0,
-    touch_threshold_v=1.5 * DEFAULT_SKIN_PROFILE.noise_floor_v,  # the default skin's threshold stays
+IDEAL_SKIN_PROFILE = without_imperfections(
+    DEFAULT_SKIN_PROFILE,
+    touch_threshold_v=1.5 * DEFAULT_SKIN_PROFILE.noise_floor_v,  # the default's threshold stays
 )
 
 
@@ -262,15 +254,7 @@ class TaxelProfile(StrictModel):
 
 
 DEFAULT_TAXEL_PROFILE = TaxelProfile()
-IDEAL_TAXEL_PROFILE = TaxelProfile(
-    delay_s=0.0,
-    noise_std_v=0.0,
-    bias_std_v=0.0,
-    bias_drift_v_per_sqrt_s=0.0,
-    quantum_v=0.0,
-    gain_spread=0.0,
-    dead_cell_fraction=0.0,
-)
+IDEAL_TAXEL_PROFILE = without_imperfections(DEFAULT_TAXEL_PROFILE)
 
 # Wang and Li's tool pad read through its DSACON32-H controller over RS-232 (paper II: "RS-3", our copy's RS-232):
 # the same cells, and a transport delay of two frames. ASSUMPTION: at 115.2 kbit/s a 72-cell frame of 12-bit
