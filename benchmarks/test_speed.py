@@ -34,6 +34,14 @@ def test_control_period(benchmark, controller):
         benchmark(bench.period)
 
 
+@pytest.mark.parametrize("controller", ["admittance", "hybrid"])
+def test_hand_period(benchmark, controller):
+    """The same control period with hand pushes: the hand's force from the contact point's state every period
+    (a position and a torque mode controller; bound: at most 10% over the scripted push's period)."""
+    with ControlPeriodBench(controller, hand=True) as bench:
+        benchmark(bench.period)
+
+
 def test_skin_frame(benchmark):
     """One skin frame: touch model + fast forward model + noise/ADC + SOM + LMS (reported in us)."""
     from bench.sensors.contact import Patch

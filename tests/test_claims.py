@@ -103,6 +103,23 @@ def test_the_quote_is_checked_against_the_paper_and_labels_against_the_registry(
     assert any("claims[0].quote.line: the paper has 199 lines" in p for p in problems(path))
 
 
+def test_a_prediction_quotes_no_paper_and_a_papers_claim_must(tmp_path):
+    """A `predictions: true` file's claims carry no quote; a paper's claim without one is an error, and so is a
+    quote in a predictions file; a valid predictions file loads and its claims are marked as predictions."""
+    path = tmp_path / "c.yaml"
+    unquoted = claim("    kind: responds\n    share_at_least: 1.0\n").replace(f"    quote: {QUOTE}\n", "")
+    path.write_text(claims_text(unquoted))
+    assert any("claims[0].quote: a paper's claim needs its quote" in p for p in problems(path))
+    predictions = claims_text(claim("    kind: responds\n    share_at_least: 1.0\n")).replace(
+        "claims:\n", "predictions: true\nclaims:\n"
+    )
+    path.write_text(predictions)
+    assert any("claims[0].quote: a prediction quotes no paper" in p for p in problems(path))
+    path.write_text(predictions.replace(f"    quote: {QUOTE}\n", ""))
+    (loaded,) = S.load_claims([path], controllers.params_for)
+    assert loaded.spec.predictions and loaded.spec.claims[0].quote is None
+
+
 def test_without_the_papers_quotes_are_checked_against_the_kept_list(tmp_path, monkeypatch):
     """A clone away from ../shared/seeds checks each quote against claims/quoted_lines.json, which holds the quotes
     as found in the papers; where the papers are, that list must be current."""

@@ -230,6 +230,10 @@ def test_spec_grammar_sign_is_the_bad_direction():
         "deadband_force_n",
         "direction_cosine",
         "estimate_direction_accuracy",
+        "human_impulse_ns",
+        "hand_peak_force_n",
+        "time_to_target_s",
+        "final_error_m",
     ]
 
 

@@ -33,7 +33,10 @@ from bench.results.schema import (
 )
 
 EXIT_PASS, EXIT_REGRESSION, EXIT_INVALID = 0, 1, 2
-DEFAULT_SPEC = "delay_s:+10%,deadband_force_n:+10%,direction_cosine:-0.05,estimate_direction_accuracy:-0.05"
+DEFAULT_SPEC = (
+    "delay_s:+10%,deadband_force_n:+10%,direction_cosine:-0.05,estimate_direction_accuracy:-0.05,"
+    "human_impulse_ns:+10%,hand_peak_force_n:+10%,time_to_target_s:+10%,final_error_m:+0.01"  # a hand's effort
+)
 BENCHMARK_EXTRA_INFO_KEY = "touchbench"  # where the pytest plugin stores a run record
 
 # Numbers a SPEC can bound, by where they live in a run record.

@@ -81,7 +81,62 @@ def comparison_table(runs: list[dict[str, Any]], controllers: list[str]) -> str:
         "damping on the push's plateau (N s/m); none: no response; * confounded; ^ overpowered; ! run not ok; "
         "fm: false motion"
     )
-    return "\n".join([*lines, "", legend])
+    text = "\n".join([*lines, "", legend])
+    hands = hand_table(runs, controllers)
+    return f"{text}\n\nHand pushes (the person moves the contact point to a goal; effort):\n{hands}" if hands else text
+
+
+HAND_COLUMNS = (  # (key, label, format, scale)
+    ("time_to_target_s", "reach_s", ".2f", 1.0),
+    ("final_error_m", "err_mm", ".0f", 1000.0),
+    ("human_work_j", "work_J", ".2f", 1.0),
+    ("human_impulse_ns", "impulse_Ns", ".1f", 1.0),
+    ("hand_peak_force_n", "peak_N", ".1f", 1.0),
+)
+
+
+def hand_table(runs: list[dict[str, Any]], controllers: list[str]) -> str:
+    """A row per scenario and hand push; per controller: when the person got there (reach_s, `never`), how far
+    off at the end (mm), and the work, impulse and peak force it took. Empty without hand pushes."""
+    by_key = {(r["scenario"], r["controller"]): r for r in runs}
+    header1, header2 = ["scenario", "push", "goal"], ["", "", "mm / N"]
+    for name in controllers:
+        header1 += [name, *[""] * (len(HAND_COLUMNS) - 1)]
+        header2 += [label for _, label, _, _ in HAND_COLUMNS]
+    rows = []
+    for scenario in dict.fromkeys(r["scenario"] for r in runs):
+        template = next(r for r in runs if r["scenario"] == scenario)
+        for push in template["pushes"]:
+            if push.get("profile") != "hand":
+                continue
+            row = [scenario, str(push["index"]), f"{push['target_m'] * 1000:.0f} / {push['peak']:.0f}"]
+            for name in controllers:
+                row += _hand_cells(by_key.get((scenario, name)), push["index"])
+            rows.append(row)
+    if not rows:
+        return ""
+    legend = (
+        "goal: target_m (mm) / the person's strength (N); reach_s: from the push's start until the contact point "
+        "stays within 10% of the goal (never: it does not); err_mm: distance from the goal at the push's end; work_J, "
+        "impulse_Ns, peak_N: the hand's work on the arm, its force integral and largest force"
+    )
+    return "\n".join([*_layout([header1, header2, *rows], 2), "", legend])
+
+
+def _hand_cells(run: dict[str, Any] | None, push_index: int) -> list[str]:
+    if run is None or run["status"] == "skipped":
+        return ["skip" if run else "", *[""] * (len(HAND_COLUMNS) - 1)]
+    push = run["pushes"][push_index]
+    cells = []
+    for key, _, spec, scale in HAND_COLUMNS:
+        value = push.get(key)
+        if key == "time_to_target_s" and value is None and push.get("final_error_m") is not None:
+            cells.append("never")
+        else:
+            cells.append(_fmt(None if value is None else value * scale, spec))
+    if run["status"] != "ok":
+        cells[0] += "!"
+    return cells
 
 
 def _layout(table: list[list[str]], header_rows: int) -> list[str]:

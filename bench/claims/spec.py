@@ -69,7 +69,7 @@ class Quote(StrictModel):
 
 class ClaimBase(StrictModel):
     id: str = Field(pattern=ID_PATTERN)
-    quote: Quote
+    quote: Quote | None = Field(None, description="the paper's words (a predictions file's claims have none)")
     scenarios: list[str | dict[str, Any]] = Field(
         min_length=1, description="scenario files or globs (relative to the repository), or inline scenarios"
     )
@@ -166,6 +166,9 @@ Claim = Annotated[
 class ClaimsFile(StrictModel):
     paper: str = Field(pattern=ID_PATTERN)
     title: str
+    predictions: bool = Field(
+        False, description="the bench's own predictions, not a paper's claims: its claims quote no paper"
+    )
     claims: list[Claim] = Field(min_length=1)
 
 
@@ -214,7 +217,11 @@ def claim_problems(loaded: LoadedClaims, params_for: ParamsFor) -> list[Problem]
         if claim.id in seen:
             at("id", message=f"claim id {claim.id!r} is used twice")
         seen.add(claim.id)
-        if (problem := quote_problem(claim.quote)) is not None:
+        if loaded.spec.predictions and claim.quote is not None:
+            at("quote", message="a prediction quotes no paper (this file is `predictions: true`)")
+        elif not loaded.spec.predictions and claim.quote is None:
+            at("quote", message="a paper's claim needs its quote (text, file, line)")
+        elif claim.quote is not None and (problem := quote_problem(claim.quote)) is not None:
             at("quote", problem[0], message=problem[1])
         for j, item in enumerate(claim.scenarios):
             if isinstance(item, str) and not scenario_paths(item):
@@ -267,6 +274,8 @@ def checked_quotes(claims: list[LoadedClaims]) -> dict[str, dict[str, list[str]]
     checked: dict[str, dict[str, list[str]]] = {}
     for item in claims:
         for claim in item.spec.claims:
+            if claim.quote is None:  # a prediction
+                continue
             if (problem := quote_problem(claim.quote)) is not None:
                 raise ValueError(f"{item.path}: {claim.id}: quote.{problem[0]}: {problem[1]}")
             texts = checked.setdefault(claim.quote.file, {}).setdefault(str(claim.quote.line), [])

@@ -66,7 +66,8 @@ def judge(
                 "paper": loaded.spec.paper,
                 "file": str(loaded.path.name),
                 "kind": claim.kind,
-                "quote": claim.quote.model_dump(),
+                "quote": None if claim.quote is None else claim.quote.model_dump(),
+                "prediction": loaded.spec.predictions,
                 "controllers": list(claim.controllers),
                 "scenarios": names_of[claim.id],
                 "predicate": claim.model_dump(mode="json", exclude={"id", "quote", "scenarios", "controllers"}),
@@ -104,6 +105,7 @@ def table_rows(data: dict[str, Any]) -> list[list[str]]:
     rows = [["claim", *data["variants"]]]
     for claim in data["claims"]:
         name = claim["id"] + (" (calibration)" if claim["calibration"] else "")
+        name += " (prediction)" if claim.get("prediction") else ""
         rows.append([name, *(cell(claim["variants"][v]) for v in data["variants"])])
     return rows
 
@@ -151,12 +153,17 @@ def markdown(data: dict[str, Any]) -> str:
     ]
     for claim in data["claims"]:
         quote = claim["quote"]
+        source = (
+            [f"> {quote['text']}", "", f"{claim['paper']}, `{quote['file']}` line {quote['line']}. "]
+            if quote is not None
+            else [f"A prediction of the bench ({claim['paper']}), not a paper's claim. "]
+        )
         lines += [
             f"## `{claim['id']}`" + (" (calibration: a value was fitted to it)" if claim["calibration"] else ""),
             "",
-            f"> {quote['text']}",
-            "",
-            f"{claim['paper']}, `{quote['file']}` line {quote['line']}. Kind `{claim['kind']}` over "
+            *source[:-1],
+            source[-1]
+            + f"Kind `{claim['kind']}` over "
             + ", ".join(f"`{s}`" for s in claim["scenarios"])
             + " with "
             + ", ".join(f"`{c}`" for c in claim["controllers"])

@@ -1,7 +1,8 @@
 """The push task: scripted human pushes on the robot's link, sensed by the sensors the controller declared.
 
-The person is an ideal force source (bench.sim.world): each push's force magnitudes are laid out once on the
-physics grid, over its window only, and applied every physics step. The EIT skin and the taxel array see the
+A scripted push is an ideal force source (bench.sim.world): its force magnitudes are laid out once on the
+physics grid, over its window only, and applied every physics step. A hand push (bench.episode.hand) fills its
+window period by period from the contact point's state. The EIT skin and the taxel array see the
 same contact patches (bench.sensors.contact); the joint-torque sensor sees g(q) minus the motor torque, which is
 +J^T F for the held arm. Ground truth (force, contact point, joint torque per push and in total) is recorded
 at every sample.
@@ -15,6 +16,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from bench.episode.hand import HandPush, HandSample
 from bench.episode.loop import Task
 from bench.sensors.contact import Patch, sheet_of
 from bench.sim.interface import Command, Observation
@@ -46,9 +48,12 @@ class PushForce:
 
     @classmethod
     def of(cls, push, n_steps: int) -> PushForce:
-        """The push's scripted force magnitudes at the physics steps of its window (within n_steps)."""
+        """The push's scripted force magnitudes at the physics steps of its window (within n_steps); a hand
+        push's are 0 until each period sets them (`hold`)."""
         first = max(0, int(np.ceil(push.start * PHYSICS_RATE_HZ - 1e-6)))
         last = min(n_steps, int(np.ceil(push.end * PHYSICS_RATE_HZ - 1e-6)))
+        if push.is_hand:
+            return cls(first, [0.0] * max(0, last - first))
         t = np.arange(first, max(first, last)) / PHYSICS_RATE_HZ
         forces = force_magnitude(
             t,
@@ -64,6 +69,12 @@ class PushForce:
     def at(self, step: int) -> float:
         j = step - self.first_step
         return self.forces[j] if 0 <= j < len(self.forces) else 0.0
+
+    def hold(self, first_step: int, n_steps: int, force_n: float) -> None:
+        """Set the force of steps first_step .. first_step + n_steps - 1 within the window (a zero-order hold)."""
+        lo = max(0, first_step - self.first_step)
+        hi = min(len(self.forces), first_step + n_steps - self.first_step)
+        self.forces[lo:hi] = [force_n] * max(0, hi - lo)
 
     def window(self, first_step: int, n_steps: int) -> list[float]:
         """The forces of steps first_step .. first_step + n_steps - 1 (0 outside the push)."""
@@ -98,6 +109,7 @@ class PushTask(Task):
             last = push.first_step + len(push.forces) - 1
             for k in range(push.first_step // self.substeps, min(last // self.substeps + 1, self.n_samples)):
                 self._acting[k].append(i)
+        self.hands = {i: HandPush(p) for i, p in enumerate(pushes) if p.is_hand}
         self._allocate_trace(len(pushes))
         pose = scenario.spec.initial_pose_deg
         self.world = World(
@@ -120,17 +132,23 @@ class PushTask(Task):
         self._saturated = [0] * self.robot.dof  # consecutive samples each joint's motor was overpowered
         self._coasting = False  # overpowered, until every joint is back under its speed limit
         self._tau_push: np.ndarray | None = None  # the acting pushes' joint torques at the latest sample
+        self._hand_samples: dict[int, HandSample] = {}  # the acting hands at the latest sample
 
     def _allocate_trace(self, n_pushes: int) -> None:
         """The trace over one matrix, a row per sample, written by contiguous column groups."""
         dof = self.robot.dof
-        names = push_trace_columns(dof, n_pushes, self.controller.extra_channels, skin=self.sheet is not None)
+        names = push_trace_columns(
+            dof, n_pushes, self.controller.extra_channels, skin=self.sheet is not None, hands=tuple(self.hands)
+        )
         self.trace = Trace.allocate(names, self.n_samples)
         self._rows = self.trace.rows
         first_of = {name: i for i, name in enumerate(names)}
         self._slices = {key: slice(first_of[first], first_of[first] + dof) for key, first in JOINT_GROUPS}
         self._push_slices = [slice(first_of[f"f{i}x"], first_of[f"f{i}x"] + 6 + dof) for i in range(n_pushes)]
         self._extra_index = {name: first_of[name] for name in self.controller.extra_channels}
+        self._hand_slices = {
+            i: slice(first_of[f"hand{i}_target_m"], first_of[f"hand{i}_target_m"] + 4) for i in self.hands
+        }
         if self.sheet is not None:
             self._skin_index = [[first_of[f"{c}{i}"] for c in ("u", "v", "pressure")] for i in range(n_pushes)]
         for columns in self._push_slices:  # forces and torques are 0 where a push does not act; points nan
@@ -139,6 +157,8 @@ class PushTask(Task):
         self._rows[:, 1:4] = 0.0
 
     def observe(self, k: int, t: float, state: JointStates) -> Observation:
+        if self.hands:
+            self._drive_hands(k, t, state)
         tau_meas = None
         if self.torque_sensor is not None:
             tau_meas, _ = self.torque_sensor.read(t, self.world.joint_torque_stimulus(state))
@@ -162,6 +182,22 @@ class PushTask(Task):
             taxel_frame_new=taxel_new,
             dynamics=dynamics,
         )
+
+    def _drive_hands(self, k: int, t: float, state: JointStates) -> None:
+        """Each acting hand's force for period k, from its contact point's state now, held over the period's
+        steps along the hand's world direction d0."""
+        self._hand_samples = {}
+        qdot = None
+        for i in self._acting[k]:
+            hand = self.hands.get(i)
+            if hand is None:
+                continue
+            qdot = state.qdot_rad_s.tolist() if qdot is None else qdot
+            point, velocity, direction = self.world.contact_motion(self.contacts[i], qdot)
+            sample = hand.sample(t, point, velocity, direction)
+            self.contacts[i] = self.world.with_world_direction(self.contacts[i], hand.direction)
+            self.pushes[i].hold(k * self.substeps, self.substeps, sample.force_n)
+            self._hand_samples[i] = sample
 
     def _patches_at(self, k: int) -> list[Patch]:
         """The contact patches on the skin-covered section of the pushes acting at sample k (seen by the EIT
@@ -206,6 +242,9 @@ class PushTask(Task):
             row[4:7] = truths[0][1]  # where several act, the lowest index's contact point
         else:
             row[self._slices["tau_true"]] = 0.0
+        if self.hands:
+            for i, hand in self._hand_samples.items():
+                row[self._hand_slices[i]] = (hand.target_m, hand.target_speed_m_s, hand.displacement_m, hand.speed_m_s)
         row[self._slices["q"]] = state.q_rad
         row[self._slices["qd"]] = state.qdot_rad_s
         if command.kind == "joint_torque":

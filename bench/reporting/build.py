@@ -22,6 +22,7 @@ from bench.reporting.figures import (
     confusion_figure,
     direction_error_figure,
     error_histogram_figure,
+    hand_figure,
     location_figure,
     pad_frames_figure,
     scenario_figure,
@@ -34,6 +35,7 @@ from bench.reporting.skin import load_model, skin_figure, skin_models
 from bench.reporting.stats import confusion_sum, onset_pushes, push_values
 from bench.reporting.tables import (
     contact_table,
+    hand_effort_table,
     push_label,
     scenario_table,
     skin_model_table,
@@ -121,10 +123,22 @@ class _Builder:
                 fig = scenario_figure(title, template.pushes, curves, self.colours)
             if fig is not None:
                 blocks.append(Image(png_bytes(fig), f"{scenario}: {kind} figure", self._caption(template, kind)))
+            hands = hand_figure(f"{title}: the hand pushes", template.pushes, curves, self.colours)
+            if hands is not None:
+                caption = (
+                    "Each hand push: where the person wants the contact point (dashed, a minimum-jerk path to the "
+                    "goal) and where each controller lets it go, along the push's direction from its start; "
+                    "below, the force the hand spends (at most its strength)."
+                )
+                blocks.append(Image(png_bytes(hands), f"{scenario}: hand figure", caption))
         if missing:
             blocks.append(Text(f"Not drawn (seed {shown_seed}): " + "; ".join(missing), warning=True))
         if kind == PUSH:
-            blocks.append(scenario_table(runs, [c for c in self.controllers if any(r.controller == c for r in runs)]))
+            present = [c for c in self.controllers if any(r.controller == c for r in runs)]
+            blocks.append(scenario_table(runs, present))
+            effort = hand_effort_table(runs, present)
+            if effort is not None:
+                blocks.append(effort)
         return Section(f"{scenario} ({group})", _anchor("scenario", scenario), blocks, level=3)
 
     @staticmethod

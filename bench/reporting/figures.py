@@ -137,6 +137,43 @@ def _draw_run(curve: Curve, colour: str, force_ax: Any, q_axes: Sequence[Any], t
             force_ax.plot(response, force, marker="v", color=colour, mec="black", mew=0.5)
 
 
+def hand_figure(
+    title: str, pushes: Sequence[dict[str, Any]], curves: Sequence[Curve], colours: Mapping[str, str]
+) -> Figure | None:
+    """Per hand push, on one time axis: the hand's target (black, dashed) and each controller's contact point,
+    along the hand's direction from where it started; below, the hand's force. None without hand pushes."""
+    hands = [p["index"] for p in pushes if p.get("profile") == "hand"]
+    if not hands:
+        return None
+    fig = new_stacked_figure(11.0, 1.4 + 3.2 * len(hands), top_in=0.4, bottom_in=0.8)
+    axes = np.atleast_2d(fig.subplots(2 * len(hands), 1, sharex=True, gridspec_kw={"hspace": 0.12})).reshape(-1, 2)
+    for (move_ax, force_ax), k in zip(axes, hands, strict=True):
+        drawn_target = False
+        for curve in curves:
+            trace = curve.trace
+            if f"hand{k}_disp_m" not in trace:
+                continue
+            t, colour = trace.t, colours[curve.run.controller]
+            if not drawn_target:
+                move_ax.plot(t, trace[f"hand{k}_target_m"] * 1000, color="black", ls="--", lw=1.2)
+                drawn_target = True
+            move_ax.plot(t, trace[f"hand{k}_disp_m"] * 1000, color=colour, lw=1.3)
+            inside = np.isfinite(trace[f"hand{k}_disp_m"])
+            force = np.linalg.norm(trace.stack([f"f{k}x", f"f{k}y", f"f{k}z"]), axis=1)
+            force_ax.plot(t, np.where(inside, force, np.nan), color=colour, lw=1.2)
+        move_ax.set_ylabel(f"hand {k}: moved, mm")
+        force_ax.set_ylabel(f"hand {k}: force, N")
+        for ax in (move_ax, force_ax):
+            ax.grid(True, lw=0.3, alpha=0.5)
+    _shade_pushes(list(axes.ravel()), pushes)
+    axes[-1][1].set_xlabel("time, s")
+    handles = [Line2D([], [], color=colours[c.run.controller], lw=2.5, label=c.label) for c in curves]
+    handles.append(Line2D([], [], color="black", lw=1.2, ls="--", label="the hand's target"))
+    fig.legend(handles=handles, loc="lower center", ncols=min(len(handles), 6), fontsize=8, frameon=False)
+    fig.suptitle(title, fontsize=11, y=1 - 0.08 / fig.get_figheight(), va="top")
+    return fig
+
+
 def location_figure(runs: Sequence[Run], controllers: Sequence[str], colours: Mapping[str, str]) -> Figure | None:
     """Force at response and delay against push location, per controller (medians over seeds with their
     range); pushes with no response in any seed are crosses along the top."""

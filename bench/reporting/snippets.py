@@ -12,7 +12,7 @@ from bench import controllers
 from bench.reporting.document import Table
 from bench.reporting.load import load_results
 from bench.reporting.markdown import table_markdown
-from bench.reporting.tables import contact_table, summary_table
+from bench.reporting.tables import contact_table, hand_effort_table, summary_table
 from bench.results.schema import SKIPPED
 from bench.spec.kinds import CONTACT, PUSH
 from bench.spec.sensors import SENSOR_PROFILES
@@ -20,7 +20,8 @@ from bench.spec.sensors import SENSOR_PROFILES
 
 def snippets(results_paths: Sequence[Path]) -> dict[str, str]:
     """name -> Markdown table: `summary` (per scenario group, the push metrics side by side), `contact` (per
-    contact scenario, its metrics) and `sensors` (every sensor profile's fields, from the code)."""
+    contact scenario, its metrics), `hand` (per hand push, the person's effort) and `sensors` (every sensor
+    profile's fields, from the code)."""
     results = load_results(results_paths)
     names = results.controllers(controllers.names())
     push = [r for r in results.runs if r.kind == PUSH]
@@ -32,6 +33,9 @@ def snippets(results_paths: Sequence[Path]) -> dict[str, str]:
     out = {"summary": table_markdown(summary_table(push, present[PUSH])), "sensors": sensor_tables()}
     if contact:
         out["contact"] = table_markdown(contact_table(contact, present[CONTACT]))
+    hands = hand_effort_table(push, present[PUSH])
+    if hands is not None:
+        out["hand"] = table_markdown(hands)
     return out
 
 

@@ -80,18 +80,31 @@ def group_seed_stats(runs: list[Run]) -> dict[str, float | None]:
         "apparent_damping_ns_m": median_or_none(push_values(pushes, "apparent_damping_ns_m", responded_only=False)),
         "overpowered": float(sum(1 for p in pushes if p.get("overpowered"))),
         "false_motion_deg": max(fm) if fm else None,
+        **hand_seed_stats(runs),
     }
 
 
-def responded_text(per_seed: list[dict[str, float | None]]) -> str:
-    """'5/6' when every seed agrees, else the median share with its spread."""
-    counts = {(s["responded"], s["pushes"]) for s in per_seed if s["pushes"]}
+def hand_seed_stats(runs: list[Run]) -> dict[str, float | None]:
+    """One seed's effort figures over the hand pushes of these runs: how many reached their goal, and the medians
+    of the time it took (over those that did), the final error, the work, the impulse and the peak force."""
+    hands = [p for run in runs for p in run.pushes if p.get("profile") == "hand"]
+    reached = [p for p in hands if p.get("time_to_target_s") is not None]
+    stats: dict[str, float | None] = {"hand_pushes": float(len(hands)), "hand_reached": float(len(reached))}
+    stats["time_to_target_s"] = median_or_none(push_values(reached, "time_to_target_s", responded_only=False))
+    for key in ("final_error_m", "human_work_j", "human_impulse_ns", "hand_peak_force_n"):
+        stats[key] = median_or_none(push_values(hands, key, responded_only=False))
+    return stats
+
+
+def responded_text(per_seed: list[dict[str, float | None]], count: str = "responded", of: str = "pushes") -> str:
+    """'5/6' when every seed agrees, else the median share with its spread (default: pushes that responded)."""
+    counts = {(s[count], s[of]) for s in per_seed if s[of]}
     if not counts:
         return "-"
     if len(counts) == 1:
         k, n = counts.pop()
         return f"{k:.0f}/{n:.0f}"
-    spread = Spread.of([s["responded"] / s["pushes"] for s in per_seed if s["pushes"]])
+    spread = Spread.of([s[count] / s[of] for s in per_seed if s[of]])
     return spread.format(".0%") if spread else "-"
 
 

@@ -39,7 +39,9 @@ def push_label(push: dict[str, Any]) -> str:
     location = finite(push.get("location"))
     where = "?" if location is None else f"{location:.2f} m"
     peak = finite(push.get("peak"))
-    return f"{'?' if peak is None else f'{peak:g}'} N at {where}, {direction_name(push.get('direction_deg'))}"
+    force = f"{'?' if peak is None else f'{peak:g}'} N"
+    force = f"a hand of {force}" if push.get("profile") == "hand" else force  # its strength, not its force
+    return f"{force} at {where}, {direction_name(push.get('direction_deg'))}"
 
 
 def status_table(runs: Sequence[Run]) -> Table | None:
@@ -73,6 +75,12 @@ def summary_table(runs: Sequence[Run], controllers: Sequence[str]) -> Table:
         ("apparent_damping_ns_m", "apparent damping, N s/m", ".0f"),
         ("overpowered", "pushes overpowering the arm", ".0f"),
         ("false_motion_deg", "false motion, deg", ".2f"),
+        ("hand_reached", "hand pushes reaching their goal", None),
+        ("time_to_target_s", "hand: time to the goal, s", ".2f"),
+        ("final_error_m", "hand: final error, m", ".3f"),
+        ("human_work_j", "hand: the person's work, J", ".2f"),
+        ("human_impulse_ns", "hand: the person's impulse, N s", ".1f"),
+        ("hand_peak_force_n", "hand: the person's peak force, N", ".1f"),
     )
     rows = []
     for group, group_runs in groups.items():
@@ -89,6 +97,8 @@ def summary_table(runs: Sequence[Run], controllers: Sequence[str]) -> Table:
                     text = ""
                 elif not per_seed:
                     text = note
+                elif name == "hand_reached":
+                    text = responded_text(per_seed, "hand_reached", "hand_pushes")
                 elif spec is None:
                     text = responded_text(per_seed) + (f" ({note})" if note else "")
                 else:
@@ -108,7 +118,8 @@ def summary_table(runs: Sequence[Run], controllers: Sequence[str]) -> Table:
         "pushes that got a response / pushes; delay, deadband force and direction cosine: median over the "
         "responded pushes; estimate direction accuracy: share of the counted samples right, pooled over the "
         "pushes; estimate direction error and gain, apparent damping: median over the pushes (docs/results-and-"
-        "metrics.md); overpowering: pushes past the motors' limits; false motion: the largest over the runs); "
+        "metrics.md); overpowering: pushes past the motors' limits; false motion: the largest over the runs; "
+        "hand: over the hand pushes, the time to the goal over those that reached it); "
         "shown is the median over seeds with "
         "[min–max over seeds] when seeds differ. Runs that are not ok are counted beside 'responded' and "
         "left out of the figures."
@@ -139,6 +150,51 @@ def scenario_table(runs: Sequence[Run], controllers: Sequence[str]) -> Table:
         "* a response confounded by earlier motion; (k/n): responded in k of n seeds"
     )
     return Table(("push", "what", *controllers), tuple(rows), legend)
+
+
+def hand_effort_table(runs: Sequence[Run], controllers: Sequence[str]) -> Table | None:
+    """One row per scenario and hand push: per controller, whether the person got there (the time it took), how
+    far off at the end, and the work, impulse and peak force it cost them; medians over ok seeds. None without
+    hand pushes. A scenario column only when the runs hold several scenarios."""
+    scenarios = list(dict.fromkeys(r.scenario for r in runs))
+    rows = []
+    for scenario in scenarios:
+        mine = [r for r in runs if r.scenario == scenario]
+        template = next((r for r in mine if r.pushes), None)
+        for push in [p for p in (template.pushes if template else []) if p.get("profile") == "hand"]:
+            cells = [_hand_cell([r for r in mine if r.controller == c], push["index"]) for c in controllers]
+            what = f"{push_label(push)}, goal {push['target_m'] * 1000:.0f} mm"
+            rows.append(((scenario,) if len(scenarios) > 1 else ()) + (str(push["index"]), what, *cells))
+    if not rows:
+        return None
+    legend = (
+        "Per hand push (bench/spec/hand.py): when the contact point stays within 10% of the goal (never: it does "
+        "not), the distance from the goal at the push's end, the person's work on the arm, impulse and peak force "
+        "(at most the strength); medians over ok seeds"
+    )
+    head = ("scenario",) if len(scenarios) > 1 else ()
+    return Table((*head, "hand push", "what", *controllers), tuple(rows), legend)
+
+
+def _hand_cell(runs: list[Run], k: int) -> str:
+    seeds = by_seed(runs)
+    pushes = [p for rs in seeds.values() for r in rs for p in r.pushes if p.get("index") == k]
+    if not pushes:
+        return status_note(runs)
+    reached = [p for p in pushes if p.get("time_to_target_s") is not None]
+    when = median_or_none(finite(p.get("time_to_target_s")) for p in reached)
+    head = f"in {when:.2f} s" if when is not None else "never"
+    if 0 < len(reached) < len(pushes):
+        head += f" ({len(reached)}/{len(pushes)})"
+    error, work, impulse, peak = (median_or_none(finite(p.get(key)) for p in pushes) for key in HAND_EFFORT_KEYS)
+    error_mm = None if error is None else error * 1000
+    return (
+        f"{head}; off {_num(error_mm, '.0f')} mm; {_num(work, '.2f')} J; {_num(impulse, '.1f')} N s; "
+        f"{_num(peak, '.1f')} N"
+    )
+
+
+HAND_EFFORT_KEYS = ("final_error_m", "human_work_j", "human_impulse_ns", "hand_peak_force_n")
 
 
 def _with_note(text: str, runs: list[Run], has_ok: bool) -> str:

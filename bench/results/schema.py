@@ -63,11 +63,18 @@ PUSH_METRIC_KEYS = (
     "overpowered",
     "overpowered_at_s",
     "estimate_plateau_nm",
+    "human_work_j",
+    "human_impulse_ns",
+    "hand_peak_force_n",
+    "time_to_target_s",
+    "final_error_m",
 )
-# A push's own fields, as each push entry repeats them.
+# The effort metrics of a hand push (null for a scripted one; bench.scoring.hand).
+HAND_METRIC_KEYS = ("human_work_j", "human_impulse_ns", "hand_peak_force_n", "time_to_target_s", "final_error_m")
+# A push's own fields, as each push entry repeats them (a hand's four are null for a scripted push).
 PUSH_FIELDS = (
     "index", "start", "duration", "peak", "location", "direction_deg", "profile", "contact_radius", "shear_deg",
-    "tilt_deg",
+    "tilt_deg", "target_m", "move_s", "hand_stiffness_n_m", "hand_damping_ns_m",
 )  # fmt: skip
 # Every contact-task metric, in the order of a contact run's `contact` entry.
 CONTACT_METRIC_KEYS = (

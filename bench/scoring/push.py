@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from bench.results.schema import PUSH_METRIC_KEYS
+from bench.scoring.hand import hand_metrics
 from bench.sim.trace import Trace
 from bench.spec.pushes import CLASS_NAMES, dominant_class, push_window
 from bench.util.constants import SATURATED_SAMPLES, SATURATION_SHARE
@@ -45,6 +46,7 @@ class PushWindow:
     index: int
     start: float
     duration: float
+    move_s: float | None = None  # a hand push's: how long its target moves
 
     @property
     def end(self) -> float:
@@ -118,7 +120,8 @@ def push_metrics(trace: Trace, push: PushWindow, th: Thresholds = DEFAULT_THRESH
         out["peak_displacement_m"] = float(np.nanmax(displacement_m))
     out.update(estimate_metrics(trace, onset, last, th))
     out.update(estimate_quality(trace, k, onset, last, th))
-    out["apparent_damping_ns_m"] = apparent_damping_ns_m(trace, k, in_push, th)
+    moving = None if push.move_s is None else in_push[t[in_push] < push.start + push.move_s - 1e-9]
+    out["apparent_damping_ns_m"] = apparent_damping_ns_m(trace, k, in_push, th, over=moving)
     out["estimate_plateau_nm"] = estimate_plateau_nm(trace, k, in_push, th)
     return out
 
@@ -150,16 +153,23 @@ def estimate_quality(trace: Trace, k: int, first: int, last: int, th: Thresholds
 
 
 def apparent_damping_ns_m(
-    trace: Trace, k: int, in_push: np.ndarray, th: Thresholds = DEFAULT_THRESHOLDS
+    trace: Trace,
+    k: int,
+    in_push: np.ndarray,
+    th: Thresholds = DEFAULT_THRESHOLDS,
+    *,
+    over: np.ndarray | None = None,
 ) -> float | None:
-    """The damping a person feels on push k's plateau (its force within plateau_fraction of its peak): the mean
-    force along its unit vector over the mean contact-point speed along it, N s/m. Null on fewer than
-    plateau_min_samples samples or a mean speed under plateau_min_speed_m_s (the arm holds)."""
+    """The damping a person feels on push k's plateau (its force within plateau_fraction of its peak), or `over`
+    given samples (a hand push's, while its target moves): the mean force along its unit vector over the mean
+    contact-point speed along it, N s/m. Null on fewer than plateau_min_samples samples with a force, or a mean
+    speed under plateau_min_speed_m_s (the arm holds)."""
     force = trace.stack([f"f{k}x", f"f{k}y", f"f{k}z"])
     point = trace.stack([f"p{k}x", f"p{k}y", f"p{k}z"])
     magnitude = np.linalg.norm(force, axis=1)
-    plateau = plateau_samples(magnitude, in_push, th)
-    plateau = plateau[(plateau > 0) & (plateau < len(trace) - 1)]  # a central difference needs both neighbours
+    samples = plateau_samples(magnitude, in_push, th) if over is None else over
+    plateau = samples[(samples > 0) & (samples < len(trace) - 1)]  # a central difference needs both neighbours
+    plateau = plateau[magnitude[plateau] > 0]  # a force's unit vector: a hand that lets go has none
     if plateau.size < th.plateau_min_samples:
         return None
     t = trace.t
@@ -259,6 +269,18 @@ def false_motion_deg(trace: Trace, first_push_start: float | None) -> float | No
     return float(np.rad2deg(np.max(np.linalg.norm(q[before] - q[0], axis=1))))
 
 
+def _hand_fields(push) -> dict[str, Any]:
+    """A hand push's own fields as it ran (defaults filled in); null for a scripted push."""
+    if not push.is_hand:
+        return dict.fromkeys(("target_m", "move_s", "hand_stiffness_n_m", "hand_damping_ns_m"))
+    return {
+        "target_m": push.target_m,
+        "move_s": push.move_duration_s,
+        "hand_stiffness_n_m": push.stiffness_n_m,
+        "hand_damping_ns_m": push.damping_ns_m,
+    }
+
+
 def push_record_fields(result, scenario, thresholds: Thresholds = DEFAULT_THRESHOLDS) -> dict[str, Any]:
     """A push run's metric fields of its record: false motion, and per push its fields and every metric (all
     null when the run was skipped or failed before its first sample)."""
@@ -277,9 +299,13 @@ def push_record_fields(result, scenario, thresholds: Thresholds = DEFAULT_THRESH
             "contact_radius": push.contact_radius,
             "shear_deg": push.shear_deg,
             "tilt_deg": push.tilt_deg,
+            **_hand_fields(push),
         }
         if trace is not None and len(trace) > 0:
-            entry.update(push_metrics(trace, PushWindow(index, push.start, push.duration), thresholds))
+            move_s = push.move_duration_s if push.is_hand else None
+            entry.update(push_metrics(trace, PushWindow(index, push.start, push.duration, move_s), thresholds))
+            if push.is_hand:
+                entry.update(hand_metrics(trace, index, push.start, push.target_m))
             entry["overpowered"], entry["overpowered_at_s"] = overpowering(
                 trace, index, push.start, push.duration, effort, thresholds
             )

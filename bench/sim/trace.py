@@ -77,8 +77,11 @@ class Trace:
         return cls({name: data[:, i] for i, name in enumerate(names)})
 
 
-def push_trace_columns(dof: int, n_pushes: int, extra_channels: tuple[str, ...], skin: bool = False) -> list[str]:
-    """A push episode's columns, in order; with a skin sensor (EIT or taxels), each push's patch on the sheet."""
+def push_trace_columns(
+    dof: int, n_pushes: int, extra_channels: tuple[str, ...], skin: bool = False, hands: tuple[int, ...] = ()
+) -> list[str]:
+    """A push episode's columns, in order; with a skin sensor (EIT or taxels), each push's patch on the sheet; for
+    each hand push (its index in `hands`) the hand's target and the contact point, along d0 from p0."""
     j = range(1, dof + 1)
     names = ["t", "fx", "fy", "fz", "px", "py", "pz"]
     names += [f"q{i}" for i in j] + [f"qd{i}" for i in j] + [f"q{i}_ref" for i in j]
@@ -89,6 +92,8 @@ def push_trace_columns(dof: int, n_pushes: int, extra_channels: tuple[str, ...],
         names += [f"tau{i}_true_push{k}" for i in j]
         if skin:
             names += [f"u{k}", f"v{k}", f"pressure{k}"]
+        if k in hands:
+            names += [f"hand{k}_target_m", f"hand{k}_target_speed_m_s", f"hand{k}_disp_m", f"hand{k}_speed_m_s"]
     return names + list(extra_channels)
 
 

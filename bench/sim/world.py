@@ -22,11 +22,15 @@ from bench.util.vectors import cross, dot, rotate
 class ContactGeometry:
     """Where and which way one push acts, in the pushed link's URDF frame."""
 
-    direction_local: np.ndarray  # unit force direction
     point_local: np.ndarray  # contact point on the surface
     point_from_com: list[float]  # the same point relative to the link's COM (what LINK_FRAME wants)
-    direction_list: list[float]  # direction_local as floats, for the per-step hot path
+    direction_list: list[float]  # the unit force direction, as floats for the per-step hot path
     point_list: list[float]  # point_local as floats
+
+    @property
+    def direction_local(self) -> np.ndarray:
+        """The unit force direction."""
+        return np.array(self.direction_list)
 
 
 class World:
@@ -57,6 +61,7 @@ class World:
         self._axes_local_lists = [self.physics.joint_axis_local(j).tolist() for j in range(robot.dof)]
         joint_links = [self.physics.joint_link(j) for j in range(robot.dof)]
         self._frame_links = sorted({*joint_links, self.link})  # one getLinkStates call serves both
+        self._frames_now = None  # the frames at the current pose (World._frames), until the next step
         self._joint_frame_index = [self._frame_links.index(link) for link in joint_links]
         self._link_frame_index = self._frame_links.index(self.link)
         self.max_torque_nm = np.array([lim.effort_nm for lim in robot.limits])
@@ -92,18 +97,13 @@ class World:
         n = direction_in_link_frame(direction_deg)
         point = np.array([location_m, 0.0, 0.0]) - self.robot.link_radius_m * n
         d = oblique_direction(direction_deg, shear_deg, tilt_deg)
-        return ContactGeometry(d, point, (point - self._com_local).tolist(), d.tolist(), point.tolist())
+        return ContactGeometry(point, (point - self._com_local).tolist(), d.tolist(), point.tolist())
 
     def pushes_in_world(self, pushes: list[tuple[ContactGeometry, float]]) -> list[tuple[np.ndarray, ...]]:
         """Ground truth of acting pushes at the current pose: (force, contact point, joint torques) each,
         in world coordinates, from one batched frame query. Plain floats: 3-vectors are too small for
         numpy to pay off on this per-sample path."""
-        poses = self.physics.link_poses(self._frame_links)
-        rotations = [_rotation_rows(quaternion) for _, quaternion in poses]
-        origins = [poses[i][0] for i in self._joint_frame_index]
-        axes = [rotate(rotations[i], a) for i, a in zip(self._joint_frame_index, self._axes_local_lists, strict=True)]
-        link_position = poses[self._link_frame_index][0]
-        link_rotation = rotations[self._link_frame_index]
+        origins, axes, link_position, link_rotation = self._frames()
         out = []
         for contact, force_n in pushes:
             force = rotate(link_rotation, [force_n * d for d in contact.direction_list])
@@ -115,6 +115,44 @@ class World:
             ]
             out.append((np.array(force), np.array(point), np.array(tau)))
         return out
+
+    def _frames(self) -> tuple[list, list, tuple[float, ...], tuple]:
+        """(joint origins, joint axes, the pushed link's origin, its rotation rows), world, at the current pose:
+        one batched frame query per pose (kept until the next physics step)."""
+        if self._frames_now is None:
+            poses = self.physics.link_poses(self._frame_links)
+            rotations = [_rotation_rows(quaternion) for _, quaternion in poses]
+            origins = [poses[i][0] for i in self._joint_frame_index]
+            axes = [
+                rotate(rotations[i], a) for i, a in zip(self._joint_frame_index, self._axes_local_lists, strict=True)
+            ]
+            link = self._link_frame_index
+            self._frames_now = (origins, axes, poses[link][0], rotations[link])
+        return self._frames_now
+
+    def contact_motion(
+        self, contact: ContactGeometry, qdot_rad_s: list[float]
+    ) -> tuple[list[float], list[float], list[float]]:
+        """(point, velocity, force direction) of a contact in the world at the current pose: the velocity of a
+        point on the link is the sum over the (revolute) joints of qd_j a_j x (p - o_j)."""
+        origins, axes, (lx, ly, lz), link_rotation = self._frames()
+        ox, oy, oz = rotate(link_rotation, contact.point_list)
+        px, py, pz = lx + ox, ly + oy, lz + oz
+        vx = vy = vz = 0.0
+        for qd, (jx, jy, jz), (ax, ay, az) in zip(qdot_rad_s, origins, axes, strict=True):
+            rx, ry, rz = px - jx, py - jy, pz - jz
+            vx += qd * (ay * rz - az * ry)
+            vy += qd * (az * rx - ax * rz)
+            vz += qd * (ax * ry - ay * rx)
+        return [px, py, pz], [vx, vy, vz], rotate(link_rotation, contact.direction_list)
+
+    def with_world_direction(self, contact: ContactGeometry, direction: list[float]) -> ContactGeometry:
+        """The contact with its force turned to a world direction at the current pose (its link-frame direction
+        re-derived from the link's rotation now: R^T d)."""
+        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = self._frames()[3]
+        dx, dy, dz = direction
+        local = [r00 * dx + r10 * dy + r20 * dz, r01 * dx + r11 * dy + r21 * dz, r02 * dx + r12 * dy + r22 * dz]
+        return ContactGeometry(contact.point_local, contact.point_from_com, local, contact.point_list)
 
     def link_pose(self, link: int | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(origin, rotation) of a link's URDF frame in the world (default: the pushed link)."""
@@ -185,6 +223,7 @@ class World:
         torques = self._torques
         link = self.link
         acting = [(*c.direction_list, c.point_from_com, p.window(first_step, n_steps)) for c, p in pushes]
+        self._frames_now = None
         for i in range(n_steps):
             for dx, dy, dz, point, forces in acting:
                 force_n = forces[i]

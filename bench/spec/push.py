@@ -11,7 +11,8 @@ from typing import Any, Literal
 import pydantic
 from pydantic import Field, model_validator
 
-from bench.spec.pushes import DIRECTIONS_DEG, PROFILES
+from bench.spec.hand import HAND_DAMPING_NS_M, HAND_STIFFNESS_N_M
+from bench.spec.pushes import DIRECTIONS_DEG, HAND_PROFILE, PROFILES
 from bench.spec.robot import RobotDescriptor
 from bench.spec.sensors import SENSOR_PROFILES, resolve_profile, sensor_problems
 from bench.util.strict import StrictModel
@@ -26,17 +27,20 @@ MAX_OBLIQUE_DEG = 45.0
 PUSH_SENSORS = ("torque", "skin", "taxels")  # the sensors of a push scenario's `sensors:`
 
 DirectionName = Literal["up", "down", "left", "right", "up-left", "up-right", "down-left", "down-right"]
-ProfileName = Literal["step", "ramp", "trapezoid", "half-sine"]
-assert set(ProfileName.__args__) == set(PROFILES), "profile names and the profile registry must agree"
+ProfileName = Literal["step", "ramp", "trapezoid", "half-sine", "hand"]
+assert set(ProfileName.__args__) == {*PROFILES, HAND_PROFILE}, "profile names and the profile registry must agree"
+HAND_FIELDS = ("target_m", "move_s", "hand_stiffness_n_m", "hand_damping_ns_m")  # a hand push's own fields
+MAX_TARGET_M = 0.5
 
 
 class Push(StrictModel):
-    """One scripted human push, perpendicular to the link, in the link frame."""
+    """One human push on the link: a scripted force profile, or (`profile: hand`) a hand that moves the contact
+    point toward a goal through a spring-damper (bench.spec.hand)."""
 
     start: float = Field(ge=0, description="s from the scenario's start")
     duration: float = Field(gt=0, description="s")
-    peak: float = Field(gt=0, le=MAX_PEAK_N, description="N, the profile's largest force")
-    profile: ProfileName = Field("trapezoid", description="force profile over the push")
+    peak: float = Field(gt=0, le=MAX_PEAK_N, description="N, the profile's largest force (hand: the person's strength)")
+    profile: ProfileName = Field("trapezoid", description="force profile over the push, or hand")
     rise: float | None = Field(None, ge=0, le=1, description="trapezoid: rise time / duration (0.2)")
     fall: float | None = Field(None, ge=0, le=1, description="trapezoid: fall time / duration (0.2)")
     location: float = Field(gt=0, description="m from the shoulder axis along the link")
@@ -52,6 +56,17 @@ class Push(StrictModel):
         ge=-MAX_OBLIQUE_DEG,
         le=MAX_OBLIQUE_DEG,
         description="the force tilted toward the link's axis, + to the tip",
+    )
+
+    target_m: float | None = Field(
+        None, gt=0, le=MAX_TARGET_M, description="hand: how far the person moves the contact point along the force, m"
+    )
+    move_s: float | None = Field(None, gt=0, description="hand: time to reach the goal, s (default: duration / 2)")
+    hand_stiffness_n_m: float | None = Field(
+        None, gt=0, le=5000.0, description=f"hand: the hand's stiffness, N/m (default {HAND_STIFFNESS_N_M:g})"
+    )
+    hand_damping_ns_m: float | None = Field(
+        None, ge=0, le=500.0, description=f"hand: the hand's damping, N s/m (default {HAND_DAMPING_NS_M:g})"
     )
 
     @model_validator(mode="after")
@@ -87,6 +102,23 @@ class Push(StrictModel):
     @property
     def end(self) -> float:
         return self.start + self.duration
+
+    @property
+    def is_hand(self) -> bool:
+        return self.profile == HAND_PROFILE
+
+    @property
+    def move_duration_s(self) -> float:
+        """A hand's time to reach its goal (default: half the push)."""
+        return self.duration / 2.0 if self.move_s is None else self.move_s
+
+    @property
+    def stiffness_n_m(self) -> float:
+        return HAND_STIFFNESS_N_M if self.hand_stiffness_n_m is None else self.hand_stiffness_n_m
+
+    @property
+    def damping_ns_m(self) -> float:
+        return HAND_DAMPING_NS_M if self.hand_damping_ns_m is None else self.hand_damping_ns_m
 
 
 class Sensors(StrictModel):
@@ -134,6 +166,7 @@ def push_problems(
         if isinstance(duration, (int, float)) and push.end > duration + 1e-9:
             message = f"push ends at {push.end:g} s, after the scenario's duration {duration:g} s"
             problems.append(_problem(file, positions, ("pushes", i, "duration"), message))
+        problems += _hand_problems(push, i, file, positions)
         if push.profile != "trapezoid":
             for key in ("rise", "fall"):
                 if getattr(push, key) is not None:
@@ -158,6 +191,24 @@ def push_problems(
                         f"({math.degrees(limit.lower_rad):.4g} to {math.degrees(limit.upper_rad):.4g} deg)"
                     )
                     problems.append(_problem(file, positions, ("initial_pose_deg", j), message))
+    return problems
+
+
+def _hand_problems(push: Push, i: int, file: str, positions: Positions) -> list[Problem]:
+    """A hand push needs its target and moves within the push; another profile takes none of a hand's fields."""
+    problems = []
+    if push.is_hand:
+        if push.target_m is None:
+            message = "a hand push needs target_m (m: how far the person moves the contact point)"
+            problems.append(_problem(file, positions, ("pushes", i, "target_m"), message))
+        if push.move_s is not None and push.move_s > push.duration + 1e-9:
+            message = f"the hand moves for {push.move_s:g} s, longer than its push ({push.duration:g} s)"
+            problems.append(_problem(file, positions, ("pushes", i, "move_s"), message))
+    else:
+        for key in HAND_FIELDS:
+            if getattr(push, key) is not None:
+                message = f"only a hand push has {key} (this one is {push.profile})"
+                problems.append(_problem(file, positions, ("pushes", i, key), message))
     return problems
 
 

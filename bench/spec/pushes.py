@@ -39,6 +39,9 @@ PROFILES: dict[str, ProfileFn] = {
     "half-sine": _half_sine,
 }
 
+# Not a scripted profile: the force of a hand push follows the arm (bench.spec.hand, bench.episode.hand).
+HAND_PROFILE = "hand"
+
 DIRECTIONS_DEG: dict[str, float] = {
     "up": 0.0,
     "up-right": 45.0,

@@ -35,13 +35,19 @@ PERIODS_PER_ROUND = 5
 BENCH_DURATION_S = 60.0
 
 
-def bench_scenario(robot_name: str = "jaco2dof") -> LoadedScenario:
+HAND_PERIOD_TEST = "test_hand_period"  # the same periods with hand pushes: at most HAND_BOUND more
+HAND_BOUND = 1.10
+
+
+def bench_scenario(robot_name: str = "jaco2dof", *, hand: bool = False) -> LoadedScenario:
     """Pushes left and right at 0.35 m (on the skin and the taxel array), back to back: a push acts in
-    every period."""
+    every period; with `hand`, each a hand moving the contact point 5 cm in 1 s (its strength the same 30 N)."""
     pushes = [
         {"start": 2.0 * i, "duration": 2.0, "peak": 30.0, "location": 0.35, "direction": "left" if i % 2 else "right"}
         for i in range(int(BENCH_DURATION_S / 2.0))
     ]
+    for push in pushes if hand else []:
+        push.update(profile="hand", target_m=0.05, move_s=1.0)
     spec = Scenario.model_validate({"name": "benchmark", "duration": BENCH_DURATION_S, "pushes": pushes})
     robot = load_robot(robot_name)
     return LoadedScenario(spec, Path("<benchmark>"), "benchmark", robot, {"torque": TORQUE_PROFILES["jaco"]})
@@ -51,8 +57,8 @@ class ControlPeriodBench:
     """One control period of the real episode loop per call, through its public stepping API (a fresh episode
     when one runs out)."""
 
-    def __init__(self, controller: str):
-        self.scenario = bench_scenario()
+    def __init__(self, controller: str, *, hand: bool = False):
+        self.scenario = bench_scenario(hand=hand)
         self.controller_name = controller
         prepare_for(self.scenario, controllers.get(controller))  # e.g. the skin model, outside the timing
         self._new_episode()
@@ -141,6 +147,17 @@ def ratio_report(results: dict) -> tuple[str, bool]:
             ok = ok and verdict == "PASS"
             lines.append(f"{name}: speed-up {info['ratio']:.2f}x (bound >= {info['bound']:g}) {verdict}")
             continue
+        if name.startswith(HAND_PERIOD_TEST):
+            scripted = medians.get(name.replace(HAND_PERIOD_TEST, PERIOD_TEST, 1))
+            if scripted is not None:
+                ratio = median / scripted
+                verdict = "PASS" if ratio <= HAND_BOUND else "FAIL"
+                ok = ok and verdict == "PASS"
+                lines.append(
+                    f"{name}: {median / per * 1e6:.1f} us a period, {ratio:.2f}x the scripted push's period "
+                    f"(bound {HAND_BOUND:g}) {verdict}"
+                )
+                continue
         if name.startswith(FLOOR_TEST):
             lines.append(f"{name}: {median / per * 1e6:.1f} us a period, ratio {median / base:.2f}x (the floor)")
             continue
