@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 
 import matplotlib
@@ -11,6 +13,7 @@ matplotlib.use("Agg")
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
+SUITE_SEEDS = (0, 1)  # the pinned baseline's (scripts/regenerate_baseline.py)
 
 
 @pytest.fixture(scope="session", autouse=True)
@@ -39,3 +42,21 @@ def write_scenario(tmp_path):
         return path
 
     return write
+
+
+@pytest.fixture(scope="session")
+def shipped_suite(tmp_path_factory) -> tuple[subprocess.CompletedProcess, Path]:
+    """README's main job once for the whole session, at the pinned baseline's seeds: `touchbench run scenarios
+    --seeds 0:2` in its own process (stdout, stderr and exit code kept), and its results directory. The results
+    contract, stdout and the pinned baseline are all checked on this one run (it is the slowest thing the tests
+    do)."""
+    out = tmp_path_factory.mktemp("shipped") / "suite"
+    seeds = f"{SUITE_SEEDS[0]}:{SUITE_SEEDS[-1] + 1}"
+    proc = subprocess.run(
+        [sys.executable, "-m", "bench", "run", "scenarios", "--seeds", seeds, "--out", str(out)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=1800,
+    )
+    return proc, out

@@ -15,7 +15,7 @@ from bench.cli import main
 from bench.results.schema import CONTACT_METRIC_KEYS, PUSH_METRIC_KEYS, SCHEMA_VERSION
 from bench.sim.trace import contact_trace_columns
 from bench.sim.trace import push_trace_columns as trace_columns
-from tests.conftest import ROOT, SCENARIOS
+from tests.conftest import ROOT, SCENARIOS, SUITE_SEEDS
 
 REQUIRED_COLUMNS = ("t fx fy fz px py pz q1 q2 q1_ref q2_ref tau1_true tau2_true tau1_est tau2_est").split()
 RUN_KEYS = {
@@ -48,11 +48,9 @@ def touchbench(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "bench", *args], cwd=cwd, capture_output=True, text=True, timeout=900)
 
 
-@pytest.fixture(scope="module")
-def suite_run(tmp_path_factory):
-    out = tmp_path_factory.mktemp("results") / "suite"
-    proc = touchbench("run", "scenarios", "--out", str(out))
-    return proc, out
+@pytest.fixture
+def suite_run(shipped_suite):
+    return shipped_suite
 
 
 def test_run_of_the_shipped_suite_writes_the_results_contract(suite_run):
@@ -63,7 +61,8 @@ def test_run_of_the_shipped_suite_writes_the_results_contract(suite_run):
     assert summary["created"].endswith("Z")
     files = sorted(SCENARIOS.rglob("*.yaml"))
     names = controllers.default_names()
-    assert len(summary["runs"]) == len(files) * len(names)  # every scenario with every default controller
+    # every scenario with every default controller, at each seed
+    assert len(summary["runs"]) == len(files) * len(names) * len(SUITE_SEEDS)
     for run in summary["runs"]:
         assert set(run) >= RUN_KEYS
         cls = controllers.get(run["controller"])
@@ -84,10 +83,11 @@ def test_run_of_the_shipped_suite_writes_the_results_contract(suite_run):
         assert set(REQUIRED_COLUMNS) <= set(header)
         for k in range(n_pushes):
             assert {f"f{k}x", f"f{k}y", f"f{k}z", f"p{k}x", f"p{k}y", f"p{k}z"} <= set(header)
+        hands = tuple(k for k, push in enumerate(run["pushes"]) if push["profile"] == "hand")
         assert header == trace_columns(
-            2, n_pushes, cls.extra_channels, skin=bool({"eit_skin", "taxels"} & cls.observations)
+            2, n_pushes, cls.extra_channels, skin=bool({"eit_skin", "taxels"} & cls.observations), hands=hands
         )
-    by = {(r["scenario"], r["controller"]): r for r in summary["runs"]}
+    by = {(r["scenario"], r["controller"]): r for r in summary["runs"] if r["seed"] == 0}
     assert by["fig4", "position"]["pushes"][0]["responded"] is False  # the stiff arm rejects the push
     assert by["fig4", "admittance"]["pushes"][0]["responded"] is True
     assert not list(out.rglob("*.tmp"))  # atomic writes leave no temporaries

@@ -10,7 +10,6 @@ from pathlib import Path
 import pytest
 
 from bench.analysis import compare
-from bench.cli import main
 from bench.reporting.snippets import marked_blocks, snippets
 from tests.conftest import ROOT
 
@@ -23,10 +22,10 @@ SPEC += ",false_motion_deg:+0.1,direction_error_deg:+1,estimate_gain_error:+0.05
 DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 
 
-@pytest.fixture(scope="module")
-def suite_now(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("suite") / "results"
-    assert main(["run", str(ROOT / "scenarios"), "--seeds", "0:2", "--workers", "2", "--out", str(out)]) == 0
+@pytest.fixture
+def suite_now(shipped_suite) -> Path:
+    proc, out = shipped_suite
+    assert proc.returncode == 0, proc.stderr[-3000:]
     return out
 
 
