@@ -14,7 +14,7 @@ from pathlib import Path
 
 from bench import __version__, controllers
 from bench.analysis import compare
-from bench.results.schema import BAD_STATUSES, PUSH_METRIC_KEYS
+from bench.results.schema import BAD_STATUSES, PUSH_METRIC_KEYS, label_filename
 from bench.spec.files import find_scenario_files
 from bench.spec.kinds import KINDS
 from bench.spec.labels import LabelError, choices, label_problems, split_controller_list
@@ -107,6 +107,17 @@ def _parser() -> argparse.ArgumentParser:
     report = sub.add_parser("report", help="report.html + report.md from results directories (never re-simulates)")
     report.add_argument("results", nargs="+", type=Path, help="results directories (merged; a later run replaces)")
     report.add_argument("-o", "--out", type=Path, help="output directory (default: RESULTS, when only one is given)")
+    report.add_argument(
+        "--animate", action="store_true", help="embed a replay per scenario (a GIF, every controller side by side)"
+    )
+
+    render = sub.add_parser("render", help="replay recorded runs as an animation (GIF, or MP4 with ffmpeg)")
+    render.add_argument("results", type=Path, help="a results directory written by `touchbench run`")
+    render.add_argument("--scenario", help="the scenario to draw (needed when the results hold several)")
+    render.add_argument("--controllers", metavar="A,B", help="panels, left to right (default: every one recorded)")
+    render.add_argument("--seed", type=int, help="the seed to draw (default: the lowest recorded)")
+    render.add_argument("-o", "--out", type=Path, help="output file, .gif or .mp4 (default: RESULTS/<scenario>.gif)")
+    render.add_argument("--fps", type=float, default=10.0, help="frames per second of simulated time (default 10)")
     return parser
 
 
@@ -151,6 +162,17 @@ def _add_execution_arguments(parser: argparse.ArgumentParser) -> None:
 
 class _UsageError(Exception):
     pass
+
+
+def _check_display(gui: bool) -> None:
+    """--gui opens PyBullet's window: on Linux without DISPLAY or WAYLAND_DISPLAY it would die in X11, so say so
+    before any run."""
+    display = os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
+    if gui and sys.platform.startswith("linux") and not display:
+        raise _UsageError(
+            "--gui needs a display (neither DISPLAY nor WAYLAND_DISPLAY is set); without one, run without --gui "
+            "and watch the recorded run with `touchbench render RESULTS`"
+        )
 
 
 def _parse_seeds(text: str) -> list[int]:
@@ -260,6 +282,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         print("touchbench: --seed must be >= 0", file=sys.stderr)
         return EXIT_INVALID
     try:
+        _check_display(args.gui)
         seeds: list[int | None] = [args.seed] if args.seeds is None else list(_parse_seeds(args.seeds))
         options = _options(args)
         executor = _executor(args)
@@ -323,12 +346,16 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 class _Progress:
     """A progress bar on a terminal (stderr): runs done, failed and remaining; nothing otherwise."""
 
-    def __init__(self, total: int):
+    def __init__(self, total: int, unit: str = "run"):
         self.bar = None
         if sys.stderr.isatty():
             from tqdm import tqdm
 
-            self.bar = tqdm(total=total, file=sys.stderr, unit="run", leave=False, dynamic_ncols=True)
+            self.bar = tqdm(total=total, file=sys.stderr, unit=unit, leave=False, dynamic_ncols=True)
+
+    def advance(self, n: int) -> None:
+        if self.bar is not None:
+            self.bar.update(n)
 
     def __call__(self, record: dict, counts) -> None:
         if self.bar is None:
@@ -465,13 +492,52 @@ def cmd_report(args: argparse.Namespace) -> int:
         print("touchbench: report: several RESULTS need -o DIR", file=sys.stderr)
         return EXIT_INVALID
     out = args.out or (args.results[0].parent if args.results[0].name == "summary.json" else args.results[0])
+    animate = None
+    if args.animate:
+        from bench.render import report_animation
+
+        def animate(runs):
+            return report_animation(runs, controllers.names())
+
     try:
-        paths = build_report(args.results, out)
+        paths = build_report(args.results, out, animate=animate)
     except ResultsError as exc:
         print(f"touchbench: report: {exc}", file=sys.stderr)
         return EXIT_INVALID
     for path in paths:
         print(path)
+    return EXIT_OK
+
+
+def cmd_render(args: argparse.Namespace) -> int:
+    from bench.render import Animation, RenderError, check_output, select_runs, write_animation
+    from bench.reporting import ResultsError, load_results
+    from bench.reporting.load import summary_path
+
+    labels = None if args.controllers is None else _controller_names(args.controllers)
+    try:
+        if args.seed is not None and args.seed < 0:
+            raise _UsageError("--seed must be >= 0")
+        try:
+            results = load_results([args.results])
+            selection = select_runs(
+                results, scenario=args.scenario, controllers=labels, seed=args.seed, order=controllers.names()
+            )
+            out = args.out or summary_path(args.results).parent / f"{label_filename(selection.scenario)}.gif"
+            check_output(out)
+            animation = Animation(selection, fps=args.fps)
+            bar = _Progress(len(animation), unit="frame")
+            try:
+                write_animation(animation.frames(progress=bar.advance), out, args.fps)
+            finally:
+                bar.close()
+        except (RenderError, ResultsError) as exc:
+            raise _UsageError(f"render: {exc}") from None
+    except _UsageError as exc:
+        print(f"touchbench: {exc}", file=sys.stderr)
+        return EXIT_INVALID
+    panels = ", ".join(run.controller for run in selection.runs)
+    print(f"{out} ({len(animation)} frames at {args.fps:g} fps; {selection.scenario}, seed {selection.seed}: {panels})")
     return EXIT_OK
 
 
@@ -531,6 +597,7 @@ COMMANDS = {
     "train-skin": cmd_train_skin,
     "compare": cmd_compare,
     "report": cmd_report,
+    "render": cmd_render,
 }
 
 

@@ -41,6 +41,7 @@ STAGES = {
     "bench.analysis": 13,
     "bench.claims": 13,
     "bench.reporting": 13,
+    "bench.render": 13,  # replays read results through bench.reporting.load; the report gets them passed in
     "bench.testing": 13,
     "bench.benchmarking": 13,  # `python -m bench.benchmarking`: the speed report
     "bench.cli": 14,

@@ -9,14 +9,14 @@ from __future__ import annotations
 import json
 import re
 from collections import Counter
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
 
 from bench import controllers
 from bench.reporting.contact import contact_figure
-from bench.reporting.document import Block, Bullets, Document, Image, Section, Table, Text
+from bench.reporting.document import Animation, Block, Bullets, Document, Image, Section, Table, Text
 from bench.reporting.figures import (
     Curve,
     confusion_figure,
@@ -27,7 +27,7 @@ from bench.reporting.figures import (
     scenario_figure,
 )
 from bench.reporting.html import render_html
-from bench.reporting.load import Results, Run, load_results, load_trace
+from bench.reporting.load import Results, ResultsError, Run, load_results, load_trace
 from bench.reporting.markdown import render_markdown
 from bench.reporting.samples import estimate_errors
 from bench.reporting.skin import load_model, skin_figure, skin_models
@@ -42,18 +42,30 @@ from bench.reporting.tables import (
 )
 from bench.scoring.contact import fullest_pad_sample
 from bench.spec.kinds import CONTACT, PUSH
-from bench.util.atomic import write_text_atomic
+from bench.util.atomic import write_bytes_atomic, write_text_atomic
 from bench.util.figures import controller_colours, png_bytes
 from bench.util.text import seeds_text
 
 REPORT_HTML = "report.html"
 REPORT_MD = "report.md"
+ANIMATIONS_DIR = "animations"
+
+# `report --animate`: a scenario's runs (in the report's controller order) -> an animated GIF, or ResultsError
+# saying why not. Passed in (bench.render.report_animation, from the CLI) so that the report never imports the
+# renderer, which reads results through this package.
+Animator = Callable[[list[Run]], bytes]
 
 
-def build_report(results_paths: Sequence[Path], out_dir: Path) -> tuple[Path, Path]:
+def build_report(results_paths: Sequence[Path], out_dir: Path, *, animate: Animator | None = None) -> tuple[Path, Path]:
     """Read the results directories, write report.html and report.md into out_dir; returns their paths.
-    Raises ResultsError (naming the file) if a summary.json is missing or malformed."""
-    doc = build_document(load_results(results_paths))
+    Raises ResultsError (naming the file) if a summary.json is missing or malformed. With `animate`, each
+    scenario's section gains its animation (embedded in the HTML, and written to animations/ for the Markdown)."""
+    doc = build_document(load_results(results_paths), animate=animate)
+    for section in doc.sections:
+        for block in section.blocks:
+            if isinstance(block, Animation):
+                (out_dir / ANIMATIONS_DIR).mkdir(parents=True, exist_ok=True)
+                write_bytes_atomic(out_dir / block.file, block.gif)
     html_path, md_path = out_dir / REPORT_HTML, out_dir / REPORT_MD
     write_text_atomic(html_path, render_html(doc))
     write_text_atomic(md_path, render_markdown(doc))
@@ -79,8 +91,9 @@ def _why_not_drawn(run: Run, trace_problem: str | None) -> str:
 class _Builder:
     """Accumulates the document's sections and the pooled data while walking the scenarios."""
 
-    def __init__(self, results: Results):
+    def __init__(self, results: Results, animate: Animator | None = None):
         self.results = results
+        self.animate = animate
         self.controllers = results.controllers(_registry_order())
         self.colours = controller_colours(self.controllers, _registry_order(), base_of=results.base_of)
         self.errors: dict[str, list[np.ndarray]] = {c: [] for c in self.controllers}
@@ -123,9 +136,25 @@ class _Builder:
                 blocks.append(Image(png_bytes(fig), f"{scenario}: {kind} figure", self._caption(template, kind)))
         if missing:
             blocks.append(Text(f"Not drawn (seed {shown_seed}): " + "; ".join(missing), warning=True))
+        if self.animate is not None:
+            blocks.append(self._animation(scenario, runs))
         if kind == PUSH:
             blocks.append(scenario_table(runs, [c for c in self.controllers if any(r.controller == c for r in runs)]))
         return Section(f"{scenario} ({group})", _anchor("scenario", scenario), blocks, level=3)
+
+    def _animation(self, scenario: str, runs: list[Run]) -> Block:
+        """The scenario's replay (`--animate`), or a warning saying why there is none."""
+        ordered = sorted(runs, key=lambda r: self.controllers.index(r.controller))
+        try:
+            gif = self.animate(ordered)
+        except ResultsError as exc:
+            return Text(f"Not animated: {exc}", warning=True)
+        caption = (
+            "Replay of the recorded runs (lowest seed), controllers side by side; arrows: each force at its contact "
+            "point, pointing the way it acts on the arm, its length proportional to the force."
+        )
+        file = f"{ANIMATIONS_DIR}/{_anchor('scenario', scenario)}.gif"
+        return Animation(gif, f"{scenario}: replay", file, caption)
 
     @staticmethod
     def _caption(template: Run, kind: str) -> str:
@@ -258,9 +287,9 @@ class _Builder:
         return [c for c in self.controllers if c in present]
 
 
-def build_document(results: Results) -> Document:
+def build_document(results: Results, *, animate: Animator | None = None) -> Document:
     """The report's content: figures first (per scenario), then tables and pooled figures."""
-    builder = _Builder(results)
+    builder = _Builder(results, animate)
     by_scenario: dict[str, list[Run]] = {}
     for run in results.runs:
         by_scenario.setdefault(run.scenario, []).append(run)

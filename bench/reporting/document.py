@@ -36,7 +36,18 @@ class Image:
     caption: str = ""
 
 
-Block = Text | Bullets | Table | Image
+@dataclass(frozen=True)
+class Animation:
+    """An animated GIF (`report --animate`: a replay of a scenario's runs), embedded in the HTML; Markdown links
+    `file`, written beside the report."""
+
+    gif: bytes
+    alt: str
+    file: str  # relative to the report's directory
+    caption: str = ""
+
+
+Block = Text | Bullets | Table | Image | Animation
 
 
 @dataclass

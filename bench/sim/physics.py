@@ -261,6 +261,29 @@ class Physics:
         points = self._client.getContactPoints(bodyA=self._body, bodyB=body, linkIndexA=link)
         return [(pt[5], pt[7], pt[9]) for pt in points]  # contactNormalOnB points from B toward A
 
+    # -- rendering: bench.render's replays draw recorded joint angles with the software renderer ---------------
+    def camera_image(
+        self, width_px: int, height_px: int, view_matrix: list[float], projection_matrix: list[float]
+    ) -> np.ndarray:
+        """The scene as RGB, (height, width, 3) uint8, row 0 at the top, from TinyRenderer (no display, no GPU;
+        it draws no debug lines). The matrices are OpenGL's, column-major, as computeViewMatrix returns them."""
+        _, _, rgba, _, _ = self._client.getCameraImage(
+            width_px,
+            height_px,
+            viewMatrix=view_matrix,
+            projectionMatrix=projection_matrix,
+            renderer=pybullet.ER_TINY_RENDERER,
+            flags=pybullet.ER_NO_SEGMENTATION_MASK,
+            shadow=0,
+        )
+        return np.asarray(rgba, dtype=np.uint8).reshape(height_px, width_px, 4)[:, :, :3].copy()
+
+    def add_visual_box(self, centre_m: list[float], half_extents_m: list[float], rgba: list[float]) -> int:
+        """A box that is only seen (no collision, no mass): scenery for rendering, e.g. a floor."""
+        c = self._client
+        visual = c.createVisualShape(pybullet.GEOM_BOX, halfExtents=half_extents_m, rgbaColor=rgba)
+        return c.createMultiBody(baseMass=0.0, baseVisualShapeIndex=visual, basePosition=centre_m)
+
     # -- model terms (movable joints only, Python lists) -------------------------------------------
     def gravity_torque(self, q: np.ndarray) -> np.ndarray:
         """Inverse dynamics at zero velocity and acceleration: the torque that holds q against gravity."""
