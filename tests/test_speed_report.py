@@ -43,3 +43,12 @@ def test_the_floor_pushes_and_steps_the_same_world():
             moved = np.abs(bench.world.joint_states().q_rad - before).max()
         # the floor's 30 N push moves the free (torque-mode) arm; the held arm's velocity motors hold it
         assert (moved > 0.05) if mode == "torque" else (moved < 0.05), (mode, moved)
+
+
+def test_an_absolute_bound_is_judged_in_seconds():
+    per = PERIODS_PER_ROUND
+    times = {"test_plain_step_baseline": 30.0 * per, "test_render_fig5": 12.5e6}
+    text, ok = ratio_report(bench_json(times))
+    assert "test_render_fig5: 12.50 s (absolute bound 20 s) PASS" in text.splitlines() and ok
+    text, ok = ratio_report(bench_json({**times, "test_render_fig5": 21.0e6}))
+    assert "test_render_fig5: 21.00 s (absolute bound 20 s) FAIL" in text.splitlines() and not ok

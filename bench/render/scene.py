@@ -20,6 +20,7 @@ from bench.spec.robot import RobotDescriptor
 AZIMUTH_DEG, ELEVATION_DEG = -55.0, 25.0  # from the front right, above: yaw and pitch both read in the picture
 WORKSPACE_SAMPLES = 600  # joint configurations over the limits (a grid) whose link bounds the camera must keep
 FLOOR_RGBA = [0.82, 0.82, 0.80, 1.0]
+FLOOR_HALF_THICKNESS_M = 0.005
 
 
 def _visual_spheres(urdf: str) -> dict[str, list[tuple[np.ndarray, float]]]:
@@ -54,8 +55,12 @@ def _joint_grid(robot: RobotDescriptor) -> np.ndarray:
 
 
 class Scene:
-    """The robot at any recorded pose, drawn at width_px x height_px. Use as a context manager (it owns a
-    PyBullet client)."""
+    """The robot at any recorded pose, drawn at width_px x height_px, on a floor. Use as a context manager (it
+    owns a PyBullet client).
+
+    The floor lies below everything the arm reaches and the camera looks down on it, so it can never hide the
+    arm: it is drawn once (its own client), and each frame draws the arm alone over it. TinyRenderer's cost grows
+    with the pixels it fills, and the floor fills most of them: drawn per frame it tripled a frame's cost."""
 
     def __init__(self, robot: RobotDescriptor, width_px: int, height_px: int):
         self.robot = robot
@@ -63,7 +68,7 @@ class Scene:
         try:
             self.physics.load_robot(str(robot.urdf_path), robot.joints)
             self.camera, floor_z = self._fit(width_px, height_px)
-            self._add_floor(floor_z)
+            self.background = self._floor_image(floor_z)
         except BaseException:
             self.physics.close()
             raise
@@ -96,15 +101,26 @@ class Scene:
         camera = fit_camera(points, width_px, height_px, azimuth_deg=AZIMUTH_DEG, elevation_deg=ELEVATION_DEG)
         return camera, float(min(points[:, 2].min(), 0.0))
 
-    def _add_floor(self, z_m: float) -> None:
-        half = 1.5
-        self.physics.add_visual_box([0.0, 0.0, z_m - 0.005], [half, half, 0.005], FLOOR_RGBA)
+    def _floor_image(self, z_m: float) -> np.ndarray:
+        """The floor alone (a 3 m square, its top at z_m) seen by the camera."""
+        camera = self.camera
+        with Physics() as floor:
+            floor.add_visual_box(
+                [0.0, 0.0, z_m - FLOOR_HALF_THICKNESS_M], [1.5, 1.5, FLOOR_HALF_THICKNESS_M], FLOOR_RGBA
+            )
+            image, _ = floor.camera_image(camera.width_px, camera.height_px, camera.view_list, camera.projection_list)
+        return image
 
     def render(self, q_rad: np.ndarray) -> np.ndarray:
-        """The arm at q_rad: RGB (height, width, 3) uint8."""
+        """The arm at q_rad over the floor: RGB (height, width, 3) uint8."""
         self.physics.reset_joints(q_rad)
         camera = self.camera
-        return self.physics.camera_image(camera.width_px, camera.height_px, camera.view_list, camera.projection_list)
+        arm, covered = self.physics.camera_image(
+            camera.width_px, camera.height_px, camera.view_list, camera.projection_list
+        )
+        image = self.background.copy()
+        np.copyto(image, arm, where=covered[:, :, None])
+        return image
 
     def close(self) -> None:
         self.physics.close()

@@ -264,10 +264,12 @@ class Physics:
     # -- rendering: bench.render's replays draw recorded joint angles with the software renderer ---------------
     def camera_image(
         self, width_px: int, height_px: int, view_matrix: list[float], projection_matrix: list[float]
-    ) -> np.ndarray:
-        """The scene as RGB, (height, width, 3) uint8, row 0 at the top, from TinyRenderer (no display, no GPU;
-        it draws no debug lines). The matrices are OpenGL's, column-major, as computeViewMatrix returns them."""
-        _, _, rgba, _, _ = self._client.getCameraImage(
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The scene as RGB, (height, width, 3) uint8 (a view of this call's fresh buffer), row 0 at the top, from
+        TinyRenderer (no display, no GPU; it draws no debug lines), and which pixels show a body, (height, width)
+        bool (depth short of the far plane). The matrices are OpenGL's, column-major, as computeViewMatrix returns
+        them."""
+        _, _, rgba, depth, _ = self._client.getCameraImage(
             width_px,
             height_px,
             viewMatrix=view_matrix,
@@ -276,7 +278,8 @@ class Physics:
             flags=pybullet.ER_NO_SEGMENTATION_MASK,
             shadow=0,
         )
-        return np.asarray(rgba, dtype=np.uint8).reshape(height_px, width_px, 4)[:, :, :3].copy()
+        rgb = np.asarray(rgba, dtype=np.uint8).reshape(height_px, width_px, 4)[:, :, :3]
+        return rgb, np.asarray(depth).reshape(height_px, width_px) < 1.0
 
     def add_visual_box(self, centre_m: list[float], half_extents_m: list[float], rgba: list[float]) -> int:
         """A box that is only seen (no collision, no mass): scenery for rendering, e.g. a floor."""

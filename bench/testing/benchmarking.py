@@ -27,6 +27,7 @@ from bench.spec.sensors import TORQUE_PROFILES
 from bench.util.constants import PHYSICS_RATE_HZ
 
 BOUNDS = {"position": 2.0, "admittance": 2.5, "skin": 3.5, "hybrid": 4.5}
+ABSOLUTE_BOUNDS_S = {"test_render_fig5": 20.0}  # issue 14: fig5's four controllers rendered at 10 fps
 BASELINE = "test_plain_step_baseline"
 PERIOD_TEST = "test_control_period"
 FLOOR_TEST = "test_engine_floor"
@@ -143,6 +144,12 @@ def ratio_report(results: dict) -> tuple[str, bool]:
             continue
         if name.startswith(FLOOR_TEST):
             lines.append(f"{name}: {median / per * 1e6:.1f} us a period, ratio {median / base:.2f}x (the floor)")
+            continue
+        if name in ABSOLUTE_BOUNDS_S:
+            bound_s = ABSOLUTE_BOUNDS_S[name]
+            verdict = "PASS" if median <= bound_s else "FAIL"
+            ok = ok and verdict == "PASS"
+            lines.append(f"{name}: {median:.2f} s (absolute bound {bound_s:g} s) {verdict}")
             continue
         if not name.startswith(PERIOD_TEST):
             lines.append(f"{name}: {median * 1e6:.1f} us (absolute, not a ratio)")
