@@ -5,6 +5,7 @@ arrow at the projected contact point while a push acts), the writers' and the CL
 from __future__ import annotations
 
 import json
+import os
 import re
 import shutil
 import sys
@@ -284,3 +285,20 @@ def test_report_animate_notes_a_scenario_it_cannot_draw(results_dir, tmp_path):
     assert main(["report", str(copy), "--animate"]) == 0
     html = (copy / "report.html").read_text()
     assert html.count("data:image/gif") == 1 and "Not animated: still / position / seed 0: trace file missing" in html
+
+
+def test_an_mp4_pipes_every_frame_to_ffmpeg(results_dir, tmp_path, monkeypatch, capsys):
+    """A stand-in ffmpeg on PATH (this machine has none) records its arguments and the bytes it was sent."""
+    fake = tmp_path / "bin" / "ffmpeg"
+    fake.parent.mkdir()
+    fake.write_text(
+        f"#!{sys.executable}\nimport sys\ndata = sys.stdin.buffer.read()\n"
+        "open(sys.argv[-1], 'w').write(' '.join(sys.argv[1:-1]) + '\\n' + str(len(data)))\n"
+    )
+    fake.chmod(0o755)
+    monkeypatch.setenv("PATH", f"{fake.parent}:{os.environ['PATH']}")
+    out = tmp_path / "push1.mp4"
+    assert main(["render", str(results_dir), "--scenario", "push1", "-o", str(out), "--fps", "5"]) == 0
+    arguments, sent = out.read_text().splitlines()
+    assert "-f rawvideo -pix_fmt rgb24 -s 640x240 -r 5 -i -" in arguments
+    assert int(sent) == 10 * 640 * 240 * 3  # ten frames of two 320 x 240 panels, RGB
