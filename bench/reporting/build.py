@@ -16,7 +16,7 @@ import numpy as np
 
 from bench import controllers
 from bench.reporting.contact import contact_figure
-from bench.reporting.document import Animation, Block, Bullets, Document, Image, Section, Table, Text
+from bench.reporting.document import AnimatedImage, Block, Bullets, Document, Image, Section, Table, Text
 from bench.reporting.figures import (
     Curve,
     confusion_figure,
@@ -63,7 +63,7 @@ def build_report(results_paths: Sequence[Path], out_dir: Path, *, animate: Anima
     doc = build_document(load_results(results_paths), animate=animate)
     for section in doc.sections:
         for block in section.blocks:
-            if isinstance(block, Animation):
+            if isinstance(block, AnimatedImage):
                 (out_dir / ANIMATIONS_DIR).mkdir(parents=True, exist_ok=True)
                 write_bytes_atomic(out_dir / block.file, block.gif)
     html_path, md_path = out_dir / REPORT_HTML, out_dir / REPORT_MD
@@ -154,7 +154,7 @@ class _Builder:
             "point, pointing the way it acts on the arm, its length proportional to the force."
         )
         file = f"{ANIMATIONS_DIR}/{_anchor('scenario', scenario)}.gif"
-        return Animation(gif, f"{scenario}: replay", file, caption)
+        return AnimatedImage(gif, f"{scenario}: replay", file, caption)
 
     @staticmethod
     def _caption(template: Run, kind: str) -> str:

@@ -37,7 +37,7 @@ class Image:
 
 
 @dataclass(frozen=True)
-class Animation:
+class AnimatedImage:
     """An animated GIF (`report --animate`: a replay of a scenario's runs), embedded in the HTML; Markdown links
     `file`, written beside the report."""
 
@@ -47,7 +47,7 @@ class Animation:
     caption: str = ""
 
 
-Block = Text | Bullets | Table | Image | Animation
+Block = Text | Bullets | Table | Image | AnimatedImage
 
 
 @dataclass

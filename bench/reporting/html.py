@@ -5,7 +5,7 @@ from __future__ import annotations
 import base64
 from html import escape
 
-from bench.reporting.document import Animation, Block, Bullets, Document, Image, Table, Text
+from bench.reporting.document import AnimatedImage, Block, Bullets, Document, Image, Table, Text
 
 STYLE = """
 body { font-family: system-ui, -apple-system, "Segoe UI", sans-serif; margin: 2em auto; max-width: 1200px;
@@ -47,7 +47,7 @@ def image_html(image: Image) -> str:
     return f'<figure><img alt="{escape(image.alt)}" src="data:image/png;base64,{data}">{caption}</figure>'
 
 
-def animation_html(animation: Animation) -> str:
+def animation_html(animation: AnimatedImage) -> str:
     data = base64.b64encode(animation.gif).decode("ascii")
     caption = f"<figcaption>{escape(animation.caption)}</figcaption>" if animation.caption else ""
     return f'<figure><img alt="{escape(animation.alt)}" src="data:image/gif;base64,{data}">{caption}</figure>'
@@ -62,7 +62,7 @@ def _block(block: Block) -> str:
         return table_html(block)
     if isinstance(block, Image):
         return image_html(block)
-    if isinstance(block, Animation):
+    if isinstance(block, AnimatedImage):
         return animation_html(block)
     raise TypeError(f"unknown block {type(block).__name__}")
 

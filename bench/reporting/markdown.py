@@ -3,7 +3,7 @@ since a CI log or a pull-request comment cannot show a file from the runner)."""
 
 from __future__ import annotations
 
-from bench.reporting.document import Animation, Block, Bullets, Document, Image, Table, Text
+from bench.reporting.document import AnimatedImage, Block, Bullets, Document, Image, Table, Text
 
 
 def _cell(text: str) -> str:
@@ -30,7 +30,7 @@ def _block(block: Block) -> str | None:
         return table_markdown(block)
     if isinstance(block, Image):
         return f"_Figure (in report.html): {block.alt}._"
-    if isinstance(block, Animation):
+    if isinstance(block, AnimatedImage):
         return f"_Animation: [{block.alt}]({block.file})._"
     raise TypeError(f"unknown block {type(block).__name__}")
 
