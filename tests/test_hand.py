@@ -202,7 +202,7 @@ def test_human_work_matches_the_work_summed_per_physics_step():
     episode, and of the integral of F . v over the recorded speeds."""
     with _episode("hand_tip_left_firm", "admittance") as episode:
         world, task = episode.task.world, episode.task
-        real_step = world.physics.step
+        push, real_step, torques = world.step_calls  # the calls World.advance makes each physics step
         work = [0.0]
 
         def contact_point_and_force():
@@ -222,7 +222,7 @@ def test_human_work_matches_the_work_summed_per_physics_step():
             after, _ = contact_point_and_force()
             work[0] += force_n * float(direction @ (after - point))
 
-        world.physics.step = step
+        world.step_calls = (push, step, torques)
         episode.run()
         trace = episode.trace
         start, target = episode.scenario.spec.pushes[0].start, episode.scenario.spec.pushes[0].target_m

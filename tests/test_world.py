@@ -38,7 +38,8 @@ def test_sign_convention(q, expect):
     with World(robot) as world:
         world.physics.reset_joints(np.array(q))
         contact = world.contact_geometry(robot.link_length_m, 0.0)
-        ((_, tip, _),) = world.pushes_in_world([(contact, 1.0)])  # a point on the underside at the tip
+        (truth,) = world.pushes_in_world([(contact, 1.0)])
+        tip = truth[3:6]  # a point on the underside at the tip
     if expect == "left":
         assert tip[1] > 0.05
     elif expect == "right":
@@ -90,7 +91,8 @@ def test_contact_point_is_on_the_side_the_hand_comes_from():
     robot = load_robot("jaco2dof")
     with World(robot) as world:
         contact = world.contact_geometry(0.3, 90.0)  # a push to the right touches the left side
-        ((force, point, _),) = world.pushes_in_world([(contact, 10.0)])
+        (truth,) = world.pushes_in_world([(contact, 10.0)])
+        force, point = truth[0:3], truth[3:6]
     assert force[1] == pytest.approx(-10.0)
     assert point[1] == pytest.approx(robot.link_radius_m)
 
@@ -169,7 +171,8 @@ def test_truth_and_reading_match_pybullet_kinematics_at_random_poses_and_times(
             world.hold(q, state.q_rad, 0.01)
             world.advance([(contact, _Steady(force))], k * 10, 10)
         state = world.joint_states()
-        ((_, _, truth),) = world.pushes_in_world([(contact, force)])
+        (row,) = world.pushes_in_world([(contact, force)])
+        truth = np.array(row[6:])
         raw = world.joint_torque_stimulus(state)
         oracle = fk_oracle(
             world.physics.client_id, world.physics.body, world.link, location, direction, force, robot.link_radius_m
@@ -238,3 +241,114 @@ def test_pressure_sensors_see_the_normal_part_only(write_scenario):
     # a left push's shear is up (c = +z there): 20 cos 30 sin 30 N at 0.3 m about the pitch axis
     assert oblique["tau2_true"][k] == pytest.approx(20.0 * np.cos(np.deg2rad(30)) * np.sin(np.deg2rad(30)) * 0.3)
     assert abs(oblique_est[1]) < 0.01  # the estimate has no pitch torque: the normal of a left push is level
+
+
+def _rotation(quaternion) -> np.ndarray:
+    """R = I + 2 w [v]x + 2 [v]x^2 of a quaternion (x, y, z, w) as PyBullet gives it (unit to single precision,
+    not renormalised: the world's rotation rows are this same matrix)."""
+    x, y, z, w = quaternion
+    skew = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    return np.eye(3) + 2.0 * w * skew + 2.0 * skew @ skew
+
+
+def numpy_pushes_in_world(world: World, pushes) -> list[np.ndarray]:
+    """The oracle of World.pushes_in_world's plain-float hot path: the same truth with numpy matrices, from
+    PyBullet's link frames (force R d f, point o + R c, tau_j = a_j . ((p - o_j) x F))."""
+    client, body = world.physics.client_id, world.physics.body
+    link_position, link_quaternion = pybullet.getLinkState(
+        body, world.link, computeForwardKinematics=1, physicsClientId=client
+    )[4:6]
+    rotation = _rotation(link_quaternion)
+    rows = []
+    for contact, force_n in pushes:
+        force = rotation @ (force_n * contact.direction_local)
+        point = np.array(link_position) + rotation @ contact.point_local
+        tau = []
+        for j in range(world.robot.dof):
+            joint_link = world.physics.joint_link(j)
+            origin, quaternion = pybullet.getLinkState(
+                body, joint_link, computeForwardKinematics=1, physicsClientId=client
+            )[4:6]
+            joint_rotation = _rotation(quaternion)
+            axis = joint_rotation @ world.physics.joint_axis_local(j)
+            tau.append(axis @ np.cross(point - np.array(origin), force))
+        rows.append(np.concatenate([force, point, tau]))
+    return rows
+
+
+@settings(max_examples=20, deadline=None)
+@given(
+    q1=st.floats(-1.0, 1.0),
+    q2=st.floats(-1.0, 1.0),
+    pushes=st.lists(
+        st.tuples(st.floats(0.05, 0.4), st.floats(0.0, 359.0), st.floats(-40.0, 40.0), st.floats(-40.0, 40.0)),
+        min_size=1,
+        max_size=3,
+    ),
+)
+def test_plain_float_truth_equals_its_numpy_oracle(q1, q2, pushes):
+    """The per-sample ground truth in plain floats is the numpy computation's to rounding, several pushes at once."""
+    with World(load_robot("jaco2dof")) as world:
+        world.physics.reset_joints(np.array([q1, q2]))
+        world.joint_states()  # a new pose: the frames are queried afresh
+        acting = [(world.contact_geometry(x, d, shear, tilt), 7.5 + i) for i, (x, d, shear, tilt) in enumerate(pushes)]
+        fast = world.pushes_in_world(acting)
+        oracle = numpy_pushes_in_world(world, acting)
+    for row, expected in zip(fast, oracle, strict=True):
+        assert np.max(np.abs(np.array(row) - expected)) <= 1e-12 * max(1.0, np.max(np.abs(expected)))
+
+
+class _Ramp:
+    """A push force growing by 1 N a physics step from 0 (zero-force steps are skipped, as the world does)."""
+
+    def window(self, first_step: int, n_steps: int) -> list[float]:
+        return [float(step % 40) for step in range(first_step, first_step + n_steps)]
+
+
+@pytest.mark.parametrize("torque_mode", [False, True])
+@pytest.mark.parametrize("n_pushes", [1, 2])
+def test_bound_step_calls_step_the_world_as_the_wrapper_calls_do(torque_mode, n_pushes):
+    """World.advance through the pre-bound pybullet calls gives, bit for bit, the state a loop of the wrapper's
+    own calls (apply_link_force, set_torques, step) gives: the same forces, torques and steps."""
+    robot = load_robot("jaco2dof")
+    finals = []
+    for bound in (True, False):
+        with World(robot, torque_control=torque_mode) as world:
+            contacts = [world.contact_geometry(0.3, 90.0), world.contact_geometry(0.2, 200.0, 20.0, 10.0)][:n_pushes]
+            pushes = [(contact, _Ramp()) for contact in contacts]
+            for k in range(30):
+                state = world.joint_states()
+                if torque_mode:
+                    world.command_torques(np.array([2.0, -1.0]) * np.sin(0.1 * k))
+                else:
+                    world.hold(np.array(robot.initial_q) + 0.1, state.q_rad, 0.01)
+                if bound:
+                    world.advance(pushes, k * 10, 10)
+                    continue
+                for i in range(10):
+                    for contact, push in pushes:
+                        force_n = push.window(k * 10 + i, 1)[0]
+                        if force_n != 0.0:
+                            world.physics.apply_link_force(
+                                world.link, [force_n * d for d in contact.direction_list], contact.point_from_com
+                            )
+                    if torque_mode:
+                        world.physics.set_torques(world.applied_torques)
+                    world.physics.step()
+            final = world.joint_states()
+            finals.append(np.concatenate([final.q_rad, final.qdot_rad_s, final.applied_torque_nm]))
+    assert np.array_equal(finals[0], finals[1])
+    # the pushes acted: the torque-mode arm moves, the held arm's motors work against them
+    assert np.max(np.abs(finals[0][2:4] if torque_mode else finals[0][4:])) > 0.5
+
+
+def test_plain_float_torque_stimulus_equals_the_numpy_one():
+    robot = load_robot("jaco2dof")
+    with World(robot) as world:
+        contact = world.contact_geometry(0.3, 45.0)
+        for k in range(20):
+            world.advance([(contact, _Ramp())], k * 10, 10)
+        state = world.joint_states()
+        fast = world.joint_torque_stimulus_floats(state.q_rad.tolist(), state.applied_torque_nm.tolist())
+        assert np.array_equal(np.array(fast), world.joint_torque_stimulus(state))
+        assert np.max(np.abs(fast)) > 0.1

@@ -79,9 +79,10 @@ class AdmittanceController(Controller):
         if not self._started:
             self.law.reset(observation.q_rad)
             self._started = True
+        # Plain floats from the reading to the reference (a few joints, every period).
         if self.params.estimate == "raw":
-            tau_hat = np.asarray(observation.joint_torque_nm, dtype=float)
+            tau_hat = np.asarray(observation.joint_torque_nm, dtype=float).tolist()
         else:
             tau_hat = self.kalman.step(observation.joint_torque_nm)[: self.robot.dof]
         q_ref = self.law.step(soft_deadband(tau_hat, self.params.deadband_nm))
-        return Command(self.command_kind, q_ref, tau_est_nm=tau_hat.copy())
+        return Command(self.command_kind, q_ref, tau_est_nm=np.array(tau_hat))

@@ -11,9 +11,10 @@ import numpy as np
 from scipy.linalg import expm
 
 
-def soft_deadband(tau: np.ndarray, width: float) -> list[float]:
+def soft_deadband(tau: np.ndarray | list[float], width: float) -> list[float]:
     """Shrink toward zero by width: 0 inside [-width, width], continuous outside (no jump at the edge)."""
-    return [x - width if x > width else (x + width if x < -width else 0.0) for x in np.asarray(tau).tolist()]
+    values = tau.tolist() if isinstance(tau, np.ndarray) else tau
+    return [x - width if x > width else (x + width if x < -width else 0.0) for x in values]
 
 
 class AdmittanceLaw:
@@ -43,6 +44,8 @@ class AdmittanceLaw:
         self.lower = np.asarray(lower_rad, dtype=float).tolist()
         self.upper = np.asarray(upper_rad, dtype=float).tolist()
         self.vmax = np.asarray(velocity_limit_rad_s, dtype=float).tolist()
+        self._coefficients = (*self.ad.ravel().tolist(), *self.bd.tolist())  # a00, a01, a10, a11, b0, b1
+        self._max_move = [vmax * dt_s for vmax in self.vmax]
         self.reset(np.zeros(len(self.lower)))
 
     def reset(self, theta0_rad: np.ndarray) -> None:
@@ -53,23 +56,22 @@ class AdmittanceLaw:
 
     def step(self, tau_nm: np.ndarray | list[float]) -> np.ndarray:
         """Advance one period with tau held; return the clamped joint reference theta_0 + e."""
-        (a00, a01), (a10, a11) = self.ad
-        b0, b1 = self.bd
+        a00, a01, a10, a11, b0, b1 = self._coefficients
         e_new, edot_new = [], []
         # Per joint in plain floats: for two joints this is several times faster than numpy.
-        for e, edot, tau, theta0, lo, hi, vmax in zip(
+        for e, edot, tau, theta0, lo, hi, vmax, step in zip(
             self.e,
             self.edot,
-            np.asarray(tau_nm, dtype=float).tolist(),
+            tau_nm.tolist() if isinstance(tau_nm, np.ndarray) else tau_nm,
             self.theta0,
             self.lower,
             self.upper,
             self.vmax,
+            self._max_move,  # the velocity limit bounds the move within the period too
             strict=True,
         ):
             e_next = a00 * e + a01 * edot + b0 * tau
             edot = min(max(a10 * e + a11 * edot + b1 * tau, -vmax), vmax)
-            step = vmax * self.dt_s  # the velocity limit bounds the move within the period too
             e = min(max(e_next, e - step), e + step)
             # No wind-up: at a limit the state stops there, and only motion back inside is kept.
             if e <= lo - theta0:

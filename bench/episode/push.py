@@ -84,6 +84,14 @@ class PushForce:
         return [self.at(step) for step in range(first_step, first_step + n_steps)]
 
 
+def _summed(truths: list[list[float]]) -> list[float]:
+    """The element-wise sum of several pushes' truth rows (left to right, as numpy sums a few rows)."""
+    total = list(truths[0])
+    for truth in truths[1:]:
+        total = [a + b for a, b in zip(total, truth, strict=True)]
+    return total
+
+
 class PushTask(Task):
     """Pushes on the link; the arm position-controlled (a joint reference per period) or torque-controlled."""
 
@@ -125,6 +133,7 @@ class PushTask(Task):
         self._period_s = 1.0 / controller.rate_hz
         self._tau_meas = None
         self._patches: list[tuple[int, Patch]] = []
+        self._patch_of: dict[int, tuple[float, Patch]] = {}  # push -> (its normal force, its patch), the latest
         self._effort = [SATURATION_SHARE * lim.effort_nm for lim in self.robot.limits]
         self._effort_limit = [lim.effort_nm for lim in self.robot.limits]  # a push beyond it no motor can hold
         self._least_effort = min(self._effort)
@@ -151,6 +160,15 @@ class PushTask(Task):
         }
         if self.sheet is not None:
             self._skin_index = [[first_of[f"{c}{i}"] for c in ("u", "v", "pressure")] for i in range(n_pushes)]
+        # The per-period columns t, f, p and the joint groups are contiguous, in this order: one slice a sample.
+        expected = ["t", "fx", "fy", "fz", "px", "py", "pz"]
+        for _, first in JOINT_GROUPS:
+            expected += [first.replace("1", str(j), 1) for j in range(1, dof + 1)]
+        if names[: len(expected)] != expected:
+            raise AssertionError(f"push trace columns out of the per-period order: {names[: len(expected)]}")
+        self._period_columns = len(expected)
+        self._no_force, self._no_point, self._no_torque = [0.0] * 3, [np.nan] * 3, [0.0] * dof
+        self._no_joints = [np.nan] * dof  # a group the sample does not have (e.g. tau_meas without the sensor)
         for columns in self._push_slices:  # forces and torques are 0 where a push does not act; points nan
             self._rows[:, columns.start : columns.start + 3] = 0.0
             self._rows[:, columns.start + 6 : columns.stop] = 0.0
@@ -159,10 +177,11 @@ class PushTask(Task):
     def observe(self, k: int, t: float, state: JointStates) -> Observation:
         if self.hands:
             self._drive_hands(k, t, state)
-        tau_meas = None
+        tau_meas = self._tau_meas = None
         if self.torque_sensor is not None:
-            tau_meas, _ = self.torque_sensor.read(t, self.world.joint_torque_stimulus(state))
-        self._tau_meas = tau_meas
+            raw = self.world.joint_torque_stimulus_floats(state.q_rad.tolist(), state.applied_torque_nm.tolist())
+            tau_meas, _ = self.torque_sensor.read(t, raw)
+            self._tau_meas = self.torque_sensor.reading_floats
         skin_frame, skin_new, taxel_frame, taxel_new = None, False, None, False
         if self.sheet is not None:
             patches = self._patches_at(k)
@@ -208,10 +227,13 @@ class PushTask(Task):
             force_n = self.pushes[i].at(step)
             if force_n == 0.0:
                 continue
-            push = self.scenario.spec.pushes[i]
             normal_n = force_n * self._normal[i]  # a pressure sensor sees the force's normal part only
-            patch = Patch.of_push(self.sheet, push.location, push.direction_deg, normal_n, push.contact_radius, i)
-            self._patches.append((i, patch))
+            cached = self._patch_of.get(i)
+            if cached is None or cached[0] != normal_n:  # within a push's plateau the patch stays the same
+                push = self.scenario.spec.pushes[i]
+                patch = Patch.of_push(self.sheet, push.location, push.direction_deg, normal_n, push.contact_radius, i)
+                cached = self._patch_of[i] = (normal_n, patch)
+            self._patches.append((i, cached[1]))
         return [patch for _, patch in self._patches]
 
     def apply(self, command: Command, state: JointStates) -> None:
@@ -221,70 +243,66 @@ class PushTask(Task):
             self.world.hold(command.values, state.q_rad, self._period_s)
 
     def record(self, k: int, t: float, state: JointStates, command: Command) -> None:
-        """Write sample k: one row of the trace matrix, by contiguous column groups."""
+        """Write sample k: one row of the trace matrix, its per-period columns (t to tau_motor) as one slice."""
         row = self._rows[k]
-        row[0] = t
+        step = k * self.substeps
+        active = []
+        for i in self._acting[k]:
+            force_n = self.pushes[i].at(step)
+            if force_n != 0.0:
+                active.append((i, force_n))
+        if active:
+            truths = self.world.pushes_in_world([(self.contacts[i], force_n) for i, force_n in active])
+            for (i, _), truth in zip(active, truths, strict=True):
+                row[self._push_slices[i]] = truth
+            total = truths[0] if len(truths) == 1 else _summed(truths)
+            force, tau_push = total[0:3], total[6:]
+            point = truths[0][3:6]  # where several act, the lowest index's contact point
+        else:
+            force, point, tau_push = self._no_force, self._no_point, self._no_torque
+        q, qdot = state.q_rad.tolist(), state.qdot_rad_s.tolist()
+        if command.kind == "joint_torque":
+            motor = self.world.applied_torques  # as clipped and issued
+            tau_cmd = motor
+            q_ref = self._no_joints if command.reference_rad is None else command.reference_rad.tolist()
+        else:
+            motor = state.applied_torque_nm.tolist()  # the velocity motor's torque, as PyBullet applied it
+            tau_cmd = self._no_joints
+            q_ref = command.values.tolist()
+        tau_meas = self._no_joints if self._tau_meas is None else self._tau_meas
+        tau_est = self._no_joints if command.tau_est_nm is None else command.tau_est_nm.tolist()
+        row[: self._period_columns] = [
+            t, *force, *point, *q, *qdot, *q_ref, *tau_push, *tau_meas, *tau_est, *tau_cmd, *motor
+        ]  # fmt: skip
         if self.sheet is not None:
             for i, patch in self._patches:
-                row[self._skin_index[i]] = (patch.u_m, patch.v_m, patch.pressure_pa)
-        step = k * self.substeps
-        active = [i for i in self._acting[k] if self.pushes[i].at(step) != 0.0]
-        if active:
-            truths = self.world.pushes_in_world([(self.contacts[i], self.pushes[i].at(step)) for i in active])
-            for i, (force, point, tau) in zip(active, truths, strict=True):
-                row[self._push_slices[i]] = [*force, *point, *tau]
-            if len(truths) == 1:
-                row[1:4] = truths[0][0]
-                row[self._slices["tau_true"]] = truths[0][2]
-            else:
-                row[1:4] = np.sum([force for force, _, _ in truths], axis=0)
-                row[self._slices["tau_true"]] = np.sum([tau for _, _, tau in truths], axis=0)
-            row[4:7] = truths[0][1]  # where several act, the lowest index's contact point
-        else:
-            row[self._slices["tau_true"]] = 0.0
-        if self.hands:
-            for i, hand in self._hand_samples.items():
-                row[self._hand_slices[i]] = (hand.target_m, hand.target_speed_m_s, hand.displacement_m, hand.speed_m_s)
-        row[self._slices["q"]] = state.q_rad
-        row[self._slices["qd"]] = state.qdot_rad_s
-        if command.kind == "joint_torque":
-            motor = self.world.applied_torques_nm  # as clipped and issued
-            row[self._slices["tau_cmd"]] = motor
-            if command.reference_rad is not None:
-                row[self._slices["q_ref"]] = command.reference_rad
-        else:
-            motor = state.applied_torque_nm  # the velocity motor's torque, as PyBullet applied it
-            row[self._slices["q_ref"]] = command.values
-        row[self._slices["tau_motor"]] = motor
-        self._tau_push = row[self._slices["tau_true"]] if active else None  # a view: what drives the next period
-        self._track_overpowering(motor, state.qdot_rad_s, self._tau_push)
-        if self._tau_meas is not None:
-            row[self._slices["tau_meas"]] = self._tau_meas
-        if command.tau_est_nm is not None:
-            row[self._slices["tau_est"]] = command.tau_est_nm
+                u, v, pressure = self._skin_index[i]
+                row[u], row[v], row[pressure] = patch.u_m, patch.v_m, patch.pressure_pa
+        for i, hand in self._hand_samples.items():
+            row[self._hand_slices[i]] = (hand.target_m, hand.target_speed_m_s, hand.displacement_m, hand.speed_m_s)
+        self._tau_push = tau_push if active else None  # what drives the next period
+        self._track_overpowering(motor, qdot, self._tau_push)
         for name, value in command.extras.items():
             row[self._extra_index[name]] = value
 
-    def _track_overpowering(self, motor: np.ndarray, qdot: np.ndarray, tau_push: np.ndarray | None) -> None:
+    def _track_overpowering(self, motor: list[float], qdot: list[float], tau_push: list[float] | None) -> None:
         """Online: a joint whose motor stays saturated for SATURATED_SAMPLES samples while it moves the way the
         pushes drive it is overpowered, and so is one driven by a push torque beyond its motor's effort limit
         (which no command could hold, e.g. while a torque controller has not sensed it yet); from then until every
         joint is back under its speed limit the state guard lets its speed pass (the person overpowers the arm: an
         outcome, not a blown-up simulation). The `overpowered` metric counts the motor's saturation only."""
-        motor_list = motor.tolist()
-        if tau_push is None or max(map(abs, motor_list)) < self._least_effort:  # the usual sample: nothing to count
+        if tau_push is None or max(map(abs, motor)) < self._least_effort:  # the usual sample: nothing to count
             if any(self._saturated):
-                self._saturated = [0] * len(motor_list)
-            unholdable = tau_push is not None and self._unholdable(qdot.tolist(), tau_push.tolist())
+                self._saturated = [0] * len(motor)
+            unholdable = tau_push is not None and self._unholdable(qdot, tau_push)
         else:
-            qd_list, drive_list = qdot.tolist(), tau_push.tolist()
-            for j, (tau, qd, drive) in enumerate(zip(motor_list, qd_list, drive_list, strict=True)):
+            for j, (tau, qd, drive) in enumerate(zip(motor, qdot, tau_push, strict=True)):
                 driven = qd * drive > 0.0
                 self._saturated[j] = self._saturated[j] + 1 if driven and abs(tau) >= self._effort[j] else 0
-            unholdable = self._unholdable(qd_list, drive_list)
+            unholdable = self._unholdable(qdot, tau_push)
         if unholdable or max(self._saturated) >= SATURATED_SAMPLES:
             self._coasting = True
-        elif self._coasting and all(abs(qd) <= cap for qd, cap in zip(qdot.tolist(), self._speed_cap, strict=True)):
+        elif self._coasting and all(abs(qd) <= cap for qd, cap in zip(qdot, self._speed_cap, strict=True)):
             self._coasting = False
 
     def _unholdable(self, qdot: list[float], tau_push: list[float]) -> bool:
@@ -302,16 +320,11 @@ class PushTask(Task):
             return True
         if self._tau_push is None:
             return False
-        motor = self.world.applied_torques_nm if self.world.torque_control else state.applied_torque_nm
+        motor = self.world.applied_torques if self.world.torque_control else state.applied_torque_nm.tolist()
         return any(
             qd * drive > 0.0 and (abs(tau) >= effort or abs(drive) >= limit)
             for tau, qd, drive, effort, limit in zip(
-                motor.tolist(),
-                state.qdot_rad_s.tolist(),
-                self._tau_push.tolist(),
-                self._effort,
-                self._effort_limit,
-                strict=True,
+                motor, state.qdot_rad_s.tolist(), self._tau_push, self._effort, self._effort_limit, strict=True
             )
         )
 

@@ -51,9 +51,18 @@ def torque_kalman_filter(
 class ConvergedGainKalman:
     """Runs a filterpy KalmanFilter unchanged until its gain converges, then its converged recursion.
 
-    With constant F, H, Q and R (our case) the covariance and gain converge geometrically; after that
-    each step is x <- (I - K H) F x + K z with that K, which is the filter's own update to within the
-    tolerance, at a fraction of filterpy's per-call cost (docs/speed.md).
+    Why the converged recursion is exact: with constant F, H, Q and R (our case) the covariance recursion
+    P -> F P F^T + Q -> (I - K H) P^- does not depend on the measurements, so the gain K_k is a fixed sequence that
+    converges geometrically to the steady-state gain of the discrete algebraic Riccati equation. Once two
+    consecutive gains agree to `tolerance`, every later K_k equals that K to within it (the remaining changes
+    shrink geometrically), and filterpy's own step x <- F x + K (z - H F x) is then, term for term,
+    x <- (I - K H) F x + K z: the same estimate up to floating-point rounding (a test runs both side by side
+    after the transient).
+
+    The converged step runs in plain floats: F, H, Q, R and the initial P are kron(., I_n) here (each joint an
+    independent, identical [tau, tau_dot] filter; `torque_kalman_filter`), so (I - K H) F = kron(a, I_n) and
+    K = kron(k, I_n) with a 2 x 2 and k 2 x 1, and each joint steps as [tau, tau_dot] <- a [tau, tau_dot] + k z_j.
+    That structure is checked exactly when the gain converges; a filter without it keeps the numpy recursion.
     """
 
     def __init__(self, kf: KalmanFilter, tolerance: float = 1e-12):
@@ -62,21 +71,56 @@ class ConvergedGainKalman:
         self._previous_gain: np.ndarray | None = None
         self._transition: np.ndarray | None = None
         self._gain: np.ndarray | None = None
+        self._per_joint: tuple[float, float, float, float, float, float] | None = None
+        self._x: list[float] = []  # the state, plain floats, once the per-joint recursion runs
 
     @property
     def converged(self) -> bool:
         return self._gain is not None
 
-    def step(self, z: np.ndarray) -> np.ndarray:
-        """Predict and update with measurement z; return the state estimate (flat)."""
+    @property
+    def x(self) -> np.ndarray:
+        """The state estimate (flat): [tau_1..tau_n, tau_dot_1..tau_dot_n]."""
+        return np.array(self._x) if self._per_joint is not None else self.kf.x[:, 0].copy()
+
+    def step(self, z: np.ndarray | list[float]) -> list[float]:
+        """Predict and update with measurement z; return the state estimate (flat, plain floats)."""
+        if self._per_joint is not None:
+            return self._step_per_joint(z.tolist() if isinstance(z, np.ndarray) else z)
         if self._gain is not None:
             self.kf.x = self._transition @ self.kf.x + self._gain @ np.reshape(z, (-1, 1))
-            return self.kf.x[:, 0]
+            return self.kf.x[:, 0].tolist()
         self.kf.predict()
         self.kf.update(np.reshape(z, (-1, 1)))
         gain = self.kf.K
         if self._previous_gain is not None and np.max(np.abs(gain - self._previous_gain)) < self.tolerance:
             self._gain = gain.copy()
             self._transition = (np.eye(self.kf.dim_x) - gain @ self.kf.H) @ self.kf.F
+            self._per_joint = _per_joint_form(self._transition, self._gain)
+            self._x = self.kf.x[:, 0].tolist()
         self._previous_gain = gain.copy()
-        return self.kf.x[:, 0]
+        return self.kf.x[:, 0].tolist()
+
+    def _step_per_joint(self, z: list[float]) -> list[float]:
+        """The converged recursion per joint in plain floats: [tau, tau_dot] <- a [tau, tau_dot] + k z_j."""
+        a00, a01, a10, a11, k0, k1 = self._per_joint
+        n = len(z)
+        x = self._x
+        torques, rates = x[:n], x[n:]
+        self._x = [a00 * tau + a01 * rate + k0 * zj for tau, rate, zj in zip(torques, rates, z, strict=True)] + [
+            a10 * tau + a11 * rate + k1 * zj for tau, rate, zj in zip(torques, rates, z, strict=True)
+        ]
+        return self._x
+
+
+def _per_joint_form(transition: np.ndarray, gain: np.ndarray) -> tuple[float, float, float, float, float, float] | None:
+    """(a00, a01, a10, a11, k0, k1) if transition = kron(a, I_n) and gain = kron(k, I_n) exactly, else None."""
+    n = gain.shape[1]
+    a = transition[::n, ::n]
+    k = gain[::n, :1]
+    eye = np.eye(n)
+    if transition.shape != (2 * n, 2 * n) or not (
+        np.array_equal(transition, np.kron(a, eye)) and np.array_equal(gain, np.kron(k, eye))
+    ):
+        return None
+    return (*a.ravel().tolist(), *k.ravel().tolist())

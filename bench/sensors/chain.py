@@ -39,6 +39,30 @@ class DelayLine(Generic[T]):
         return self._line[0]
 
 
+class NormalDraws:
+    """A generator's standard normal draws handed out `count` at a time as plain floats, from blocks drawn
+    `BLOCK` calls ahead: the same numbers as `rng.standard_normal(count)` per call (a Generator fills an array
+    element by element from its bit generator, so one draw of n x count is n draws of count in a row; a test
+    checks it), at a fraction of a numpy call's cost per sample. The generator must have no other use after it."""
+
+    BLOCK = 256
+
+    def __init__(self, rng: np.random.Generator, count: int):
+        self._rng = rng
+        self.count = count
+        self._block: list[float] = []
+        self._next = 0
+
+    def draw(self) -> list[float]:
+        """The next `count` draws."""
+        start = self._next
+        if start + self.count > len(self._block):
+            self._block = self._rng.standard_normal(self.count * self.BLOCK).tolist()
+            start = 0
+        self._next = start + self.count
+        return self._block[start : self._next]
+
+
 class RandomWalkBias:
     """Per-channel offsets: drawn once (bias_std, a number or one per channel), then each sample a random-walk
     step of drift_per_sqrt_s x sqrt(period)."""

@@ -10,9 +10,11 @@ bench.sensors.chain's, written out in plain floats here because it runs every co
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Sequence
 
 import numpy as np
 
+from bench.sensors.chain import NormalDraws
 from bench.spec.sensors import TORQUE_PROFILES, TorqueSensorProfile
 
 __all__ = ["TORQUE_PROFILES", "TorqueSensor", "TorqueSensorProfile"]
@@ -30,23 +32,26 @@ class TorqueSensor:
         self._history: deque[list[float]] = deque(maxlen=self._delay_samples + 1)
         self._bias = (rng.normal(0.0, profile.bias_std_nm, dof) if profile.bias_std_nm > 0 else np.zeros(dof)).tolist()
         self._drift_step_nm = profile.bias_drift_nm_per_sqrt_s * np.sqrt(self._period_s)
+        self._draws = NormalDraws(rng, 2 * dof)  # the same count per sample, always (drift steps, then noise)
         self._next_sample_t = 0.0
+        self.reading_floats = [0.0] * dof  # the reading as plain floats (what the trace records)
         self._reading = np.zeros(dof)
 
-    def read(self, t: float, raw_nm: np.ndarray) -> tuple[np.ndarray, bool]:
+    def read(self, t: float, raw_nm: np.ndarray | Sequence[float]) -> tuple[np.ndarray, bool]:
         """(the reading at time t (s), whether it is new): raw_nm is sampled when a sample is due; the reading
         is held between samples."""
         if t + 1e-9 >= self._next_sample_t:
             self._next_sample_t += self._period_s
-            self._reading = self._sample(raw_nm)
+            self.reading_floats = self._sample(raw_nm.tolist() if isinstance(raw_nm, np.ndarray) else list(raw_nm))
+            self._reading = np.array(self.reading_floats)
             return self._reading, True
         return self._reading, False
 
-    def _sample(self, raw_nm: np.ndarray) -> np.ndarray:
+    def _sample(self, raw_nm: list[float]) -> list[float]:
         p = self.profile
-        self._history.append(raw_nm.tolist())
+        self._history.append(raw_nm)
         delayed = self._history[0]  # the oldest kept sample: delay_samples periods ago (or the first)
-        draws = self._rng.standard_normal(2 * self.dof).tolist()  # the same count per sample, always
+        draws = self._draws.draw()
         out = []
         for j in range(self.dof):  # plain floats: a handful of joints, per sample
             self._bias[j] += self._drift_step_nm * draws[j]
@@ -56,4 +61,4 @@ class TorqueSensor:
             if abs(value) < p.deadzone_nm:
                 value = 0.0
             out.append(value)
-        return np.array(out)
+        return out

@@ -8,6 +8,7 @@ get Python lists of the movable joints only (numpy arrays crash them, full-lengt
 from __future__ import annotations
 
 import functools
+from collections.abc import Callable
 from typing import ClassVar, NamedTuple
 
 import numpy as np
@@ -125,10 +126,8 @@ class Physics:
             self._client.resetJointState(self._body, j, q, 0.0)
 
     def joint_states(self) -> JointStates:
-        states = self._client.getJointStates(self._body, self._joints)
-        return JointStates(
-            np.array([s[0] for s in states]), np.array([s[1] for s in states]), np.array([s[3] for s in states])
-        )
+        q, qdot, _, torque = zip(*self._client.getJointStates(self._body, self._joints), strict=True)
+        return JointStates(np.array(q), np.array(qdot), np.array(torque))
 
     def link_poses(self, links: list[int]) -> list[tuple[tuple[float, ...], tuple[float, ...]]]:
         """(position, quaternion xyzw) of several links' URDF frames in the world, in one call."""
@@ -188,6 +187,20 @@ class Physics:
                 step()
 
         return period
+
+    def step_calls(self, link: int) -> tuple[Callable[..., None], Callable[[], None], Callable[..., None]]:
+        """The per-step calls with their fixed arguments bound once, for the physics loop's hot path:
+        `push(force_local, point_from_com_local)` (a LINK_FRAME force on `link`, checked here once),
+        `step()` and `torques(forces=tau_nm)` (TORQUE_CONTROL of the movable joints for the next step)."""
+        self._check_link(link)
+        c = self._client
+        push = functools.partial(
+            pybullet.applyExternalForce, self._body, link, flags=pybullet.LINK_FRAME, physicsClientId=c.id
+        )
+        torques = functools.partial(
+            pybullet.setJointMotorControlArray, self._body, self._joints, pybullet.TORQUE_CONTROL, physicsClientId=c.id
+        )
+        return push, c.stepSimulation, torques
 
     def apply_link_force(self, link: int, force_local: list[float], point_from_com_local: list[float]) -> None:
         """A force for the next step only, in the link's COM frame (LINK_FRAME: turns with the link)."""
@@ -266,6 +279,13 @@ class Physics:
         """Inverse dynamics at zero velocity and acceleration: the torque that holds q against gravity."""
         zero = [0.0] * len(self._joints)
         return np.array(self._client.calculateInverseDynamics(self._body, _dof_list(q, self._joints), zero, zero))
+
+    def gravity_torque_floats(self, q: list[float]) -> list[float]:
+        """gravity_torque for a list of the movable joints' angles, as a list (the per-period sensing path)."""
+        if len(q) != len(self._joints):
+            raise ValueError(f"expected {len(self._joints)} values (movable joints only), got {len(q)}")
+        zero = [0.0] * len(self._joints)
+        return self._client.calculateInverseDynamics(self._body, q, zero, zero)
 
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
         """M(q), (dof, dof): movable joints only, a list (numpy crashes it, a long list corrupts M)."""

@@ -15,7 +15,7 @@ from bench.sim.interface import Dynamics
 from bench.sim.physics import JointStates, Physics
 from bench.spec.pushes import direction_in_link_frame
 from bench.spec.robot import RobotDescriptor
-from bench.util.vectors import cross, dot, rotate
+from bench.util.vectors import rotate
 
 
 @dataclass(frozen=True)
@@ -61,7 +61,7 @@ class World:
         self._axes_local_lists = [self.physics.joint_axis_local(j).tolist() for j in range(robot.dof)]
         joint_links = [self.physics.joint_link(j) for j in range(robot.dof)]
         self._frame_links = sorted({*joint_links, self.link})  # one getLinkStates call serves both
-        self._frames_now = None  # the frames at the current pose (World._frames), until the next step
+        self._frames_now = None  # the frames at the current pose (World._frames), until the next step or state read
         self._joint_frame_index = [self._frame_links.index(link) for link in joint_links]
         self._link_frame_index = self._frame_links.index(self.link)
         self.max_torque_nm = np.array([lim.effort_nm for lim in robot.limits])
@@ -70,6 +70,7 @@ class World:
         self.physics.reset_joints(np.array(initial))
         self._speed_limits = self.max_speed_rad_s.tolist()
         self._torques = [0.0] * robot.dof
+        self.step_calls = self.physics.step_calls(self.link)  # (push, step, torques): World.advance's per-step calls
         if self.torque_control:
             # Every joint starts with a velocity motor; switched off, the joints obey the torques alone.
             self.physics.configure_velocity_motors([0.0] * robot.dof)
@@ -99,21 +100,27 @@ class World:
         d = oblique_direction(direction_deg, shear_deg, tilt_deg)
         return ContactGeometry(point, (point - self._com_local).tolist(), d.tolist(), point.tolist())
 
-    def pushes_in_world(self, pushes: list[tuple[ContactGeometry, float]]) -> list[tuple[np.ndarray, ...]]:
-        """Ground truth of acting pushes at the current pose: (force, contact point, joint torques) each,
-        in world coordinates, from one batched frame query. Plain floats: 3-vectors are too small for
-        numpy to pay off on this per-sample path."""
-        origins, axes, link_position, link_rotation = self._frames()
+    def pushes_in_world(self, pushes: list[tuple[ContactGeometry, float]]) -> list[list[float]]:
+        """Ground truth of acting pushes at the current pose, from one batched frame query: per push the row
+        (force x, y, z, contact point x, y, z, joint torques tau_1..tau_n), world coordinates, with
+        tau_j = a_j . ((p - o_j) x F) (a_j, o_j joint j's axis and origin). Plain floats, unrolled: 3-vectors
+        are too small for numpy to pay off on this per-sample path (tests keep the numpy form as the oracle)."""
+        origins, axes, (lx, ly, lz), rows = self._frames()
+        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rows
         out = []
         for contact, force_n in pushes:
-            force = rotate(link_rotation, [force_n * d for d in contact.direction_list])
-            offset = rotate(link_rotation, contact.point_list)
-            point = [p + o for p, o in zip(link_position, offset, strict=True)]
-            tau = [
-                dot(axis, cross([p - o for p, o in zip(point, origin, strict=True)], force))
-                for origin, axis in zip(origins, axes, strict=True)
-            ]
-            out.append((np.array(force), np.array(point), np.array(tau)))
+            dx, dy, dz = contact.direction_list
+            dx, dy, dz = force_n * dx, force_n * dy, force_n * dz
+            fx, fy, fz = r00 * dx + r01 * dy + r02 * dz, r10 * dx + r11 * dy + r12 * dz, r20 * dx + r21 * dy + r22 * dz
+            cx, cy, cz = contact.point_list
+            px = lx + (r00 * cx + r01 * cy + r02 * cz)
+            py = ly + (r10 * cx + r11 * cy + r12 * cz)
+            pz = lz + (r20 * cx + r21 * cy + r22 * cz)
+            truth = [fx, fy, fz, px, py, pz]
+            for (ox, oy, oz), (ax, ay, az) in zip(origins, axes, strict=True):
+                rx, ry, rz = px - ox, py - oy, pz - oz
+                truth.append(ax * (ry * fz - rz * fy) + ay * (rz * fx - rx * fz) + az * (rx * fy - ry * fx))
+            out.append(truth)
         return out
 
     def _frames(self) -> tuple[list, list, tuple[float, ...], tuple]:
@@ -162,8 +169,12 @@ class World:
     def dynamics(self, q_rad: np.ndarray, qdot_rad_s: np.ndarray, link: int | None = None) -> Dynamics:
         """The model terms a torque controller needs, from PyBullet through the wrapper, with the frame
         and Jacobians of a link (default: the pushed link)."""
-        link = self.link if link is None else link
-        origin, rotation = self.link_pose(link)
+        if link is None or link == self.link:  # the pushed link's frame is in the per-pose frame query already
+            link = self.link
+            _, _, origin, rows = self._frames()
+            origin, rotation = np.array(origin), np.array(rows)
+        else:
+            origin, rotation = self.link_pose(link)
         jv, jw = self.physics.jacobian(link, [0.0, 0.0, 0.0], q_rad)  # at the link frame's origin
         return Dynamics(
             mass_matrix=self.physics.mass_matrix(q_rad),
@@ -176,6 +187,8 @@ class World:
 
     # -- the arm ---------------------------------------------------------------------------------
     def joint_states(self) -> JointStates:
+        """The joints' state now; the frames of the pose before are forgotten (a new period's pose)."""
+        self._frames_now = None
         return self.physics.joint_states()
 
     def gravity_torque(self, q_rad: np.ndarray) -> np.ndarray:
@@ -187,7 +200,12 @@ class World:
         external forces (pybullet 3.2.7 reports the motor torque with the opposite sign)."""
         return self.physics.gravity_torque(state.q_rad) - state.applied_torque_nm
 
-    def hold(self, q_ref_rad: np.ndarray, q_now_rad: np.ndarray, period_s: float) -> None:
+    def joint_torque_stimulus_floats(self, q_rad: list[float], applied_torque_nm: list[float]) -> list[float]:
+        """joint_torque_stimulus in plain floats, for the per-period sensing path (the same g(q) - motor torque)."""
+        gravity = self.physics.gravity_torque_floats(q_rad)
+        return [g - motor for g, motor in zip(gravity, applied_torque_nm, strict=True)]
+
+    def hold(self, q_ref_rad: np.ndarray | list[float], q_now_rad: np.ndarray | list[float], period_s: float) -> None:
         """Hold a joint reference for the next control period, as the Jaco firmware does (paper II-A:
         position control every 10 ms, the motor speeds set by the arm's own controller): each motor's
         speed becomes gain * (q_ref - q) / period, within the velocity limit, the motor limited to its
@@ -195,11 +213,11 @@ class World:
         and the motor torque is smooth over the period (a position-motor target stepped every 10 ms
         makes it jerk, and the torque sensor read ~10% high)."""
         gain = self.robot.position_loop.gain / period_s
+        q_ref = q_ref_rad.tolist() if isinstance(q_ref_rad, np.ndarray) else q_ref_rad
+        q_now = q_now_rad.tolist() if isinstance(q_now_rad, np.ndarray) else q_now_rad
         speeds = [
             min(max(gain * (r - q), -limit), limit)
-            for r, q, limit in zip(
-                np.asarray(q_ref_rad, dtype=float).tolist(), q_now_rad.tolist(), self._speed_limits, strict=True
-            )
+            for r, q, limit in zip(q_ref, q_now, self._speed_limits, strict=True)
         ]
         self.physics.set_velocity_targets(speeds)
 
@@ -213,25 +231,39 @@ class World:
         """The torques issued in torque mode (PyBullet reports no motor torque there)."""
         return np.array(self._torques)
 
+    @property
+    def applied_torques(self) -> list[float]:
+        """applied_torques_nm as the plain floats issued (read only), for the per-period path."""
+        return self._torques
+
     def advance(self, pushes: list, first_step: int, n_steps: int) -> None:
         """Run n_steps physics steps from physics step index first_step, applying every acting push
         (`(contact, push)` with `push.window(first_step, n_steps)` its forces in N over these steps), and in
-        torque mode the torques, before each."""
-        step_simulation = self.physics.step
-        apply_force = self.physics.apply_link_force
-        set_torques = self.physics.set_torques if self.torque_control else None
-        torques = self._torques
-        link = self.link
-        acting = [(*c.direction_list, c.point_from_com, p.window(first_step, n_steps)) for c, p in pushes]
+        torque mode the torques, before each. Per step nothing but the force, torque and step calls, their
+        fixed arguments bound once (Physics.step_calls); a zero force is not applied."""
         self._frames_now = None
+        push, step, set_torques = self.step_calls
+        torques = self._torques if self.torque_control else None
+        if len(pushes) == 1:  # the usual period: one push acting
+            contact, forces = pushes[0]
+            dx, dy, dz = contact.direction_list
+            point = contact.point_from_com
+            for force_n in forces.window(first_step, n_steps):
+                if force_n != 0.0:
+                    push([force_n * dx, force_n * dy, force_n * dz], point)
+                if torques is not None:
+                    set_torques(forces=torques)
+                step()
+            return
+        acting = [(*c.direction_list, c.point_from_com, p.window(first_step, n_steps)) for c, p in pushes]
         for i in range(n_steps):
             for dx, dy, dz, point, forces in acting:
                 force_n = forces[i]
                 if force_n != 0.0:
-                    apply_force(link, [force_n * dx, force_n * dy, force_n * dz], point)
-            if set_torques is not None:
-                set_torques(torques)
-            step_simulation()
+                    push([force_n * dx, force_n * dy, force_n * dz], point)
+            if torques is not None:
+                set_torques(forces=torques)
+            step()
 
 
 def _rotation_rows(q: tuple[float, float, float, float]) -> tuple[tuple[float, float, float], ...]:
