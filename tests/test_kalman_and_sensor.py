@@ -100,3 +100,71 @@ def test_kalman_reduces_noise_and_follows_a_ramp():
     estimate = np.array([kalman.step(np.array([x + rng.normal(0, 0.25)]))[0] for x in truth])
     assert np.std(estimate[100:500]) < 0.5 * 0.25
     assert np.max(np.abs(estimate[700:] - truth[700:])) < 0.5
+
+
+def test_converged_recursion_per_joint_equals_filterpys_full_recursion_after_the_transient():
+    """After the gain converges the per-joint plain-float step follows filterpy's predict + update every step of a
+    long noisy random walk: within 1e-10 relative (the gain is frozen once it moves by < 1e-12 a step; the filter's
+    own gain keeps moving by less, and the state carries that difference times |z|), and the per-joint form is the
+    numpy converged recursion x <- (I - K H) F x + K z to rounding (1e-12)."""
+    jaco = TORQUE_PROFILES["jaco"]
+    fast = ConvergedGainKalman(torque_kalman_filter(jaco, 2, 0.01, 30.0))
+    reference: KalmanFilter = torque_kalman_filter(jaco, 2, 0.01, 30.0)
+    rng = np.random.default_rng(3)
+    z = np.cumsum(rng.normal(0, 0.3, (4000, 2)), axis=0) + rng.normal(0, 0.25, (4000, 2))
+    worst, worst_numpy = 0.0, 0.0
+    for k in range(len(z)):
+        before = fast.x.reshape(-1, 1)
+        x_fast = np.array(fast.step(z[k]))
+        reference.predict()
+        reference.update(z[k].reshape(-1, 1))
+        if fast.converged and k > 0:
+            scale = max(1.0, np.max(np.abs(reference.x)))
+            worst = max(worst, np.max(np.abs(x_fast - reference.x[:, 0])) / scale)
+            numpy_step = (fast._transition @ before + fast._gain @ z[k].reshape(-1, 1))[:, 0]
+            worst_numpy = max(worst_numpy, np.max(np.abs(x_fast - numpy_step)) / scale)
+    assert fast._per_joint is not None  # the per-joint plain-float form ran
+    assert worst < 1e-10
+    assert worst_numpy < 1e-12
+
+
+def test_normal_draws_in_blocks_are_the_generators_own_stream():
+    """NormalDraws hands out exactly what standard_normal(count) per call would, across block boundaries."""
+    from bench.sensors.chain import NormalDraws
+
+    blocked = NormalDraws(np.random.default_rng(7), 4)
+    direct = np.random.default_rng(7)
+    for _ in range(3 * NormalDraws.BLOCK + 5):
+        assert blocked.draw() == direct.standard_normal(4).tolist()
+
+
+def _numpy_torque_chain(profile, dof: int, rng: np.random.Generator, raws: list[np.ndarray]) -> list[np.ndarray]:
+    """The oracle of TorqueSensor's plain-float chain: delay -> + bias (random walk) -> + noise -> quantisation ->
+    dead zone in numpy, one sample per raw reading, drawing as the sensor does."""
+    delay = round(profile.delay_s * profile.rate_hz)
+    bias = rng.normal(0.0, profile.bias_std_nm, dof) if profile.bias_std_nm > 0 else np.zeros(dof)
+    drift = profile.bias_drift_nm_per_sqrt_s * np.sqrt(1.0 / profile.rate_hz)
+    out = []
+    for k in range(len(raws)):
+        draws = rng.standard_normal(2 * dof)
+        bias = bias + drift * draws[:dof]
+        value = raws[max(0, k - delay)] + bias + profile.noise_std_nm * draws[dof:]
+        if profile.quantum_nm > 0:
+            value = np.round(value / profile.quantum_nm) * profile.quantum_nm
+        out.append(np.where(np.abs(value) < profile.deadzone_nm, 0.0, value))
+    return out
+
+
+def test_torque_sensor_plain_floats_equal_the_numpy_chain():
+    """The sensor's per-sample chain in plain floats gives the numpy chain's readings (delay, drift, noise,
+    quantisation and a dead zone all on)."""
+    from bench.sensors.torque import TorqueSensor
+
+    profile = resolve_profile("torque", {"deadzone_nm": 0.3, "bias_drift_nm_per_sqrt_s": 0.2})
+    raws = [np.array([np.sin(0.05 * k), 2.0 * np.cos(0.03 * k)]) for k in range(600)]
+    sensor = TorqueSensor(profile, 2, np.random.default_rng(11))
+    period = 1.0 / profile.rate_hz
+    readings = [sensor.read(k * period, raw)[0] for k, raw in enumerate(raws)]
+    oracle = _numpy_torque_chain(profile, 2, np.random.default_rng(11), raws)
+    assert np.max(np.abs(np.array(readings) - np.array(oracle))) < 1e-12
+    assert np.mean(np.array(readings) == 0.0) > 0.05  # the dead zone acted
