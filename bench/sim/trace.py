@@ -3,7 +3,6 @@ columns for each scenario kind are declared here, once (docs/results-and-metrics
 
 from __future__ import annotations
 
-import io
 from collections.abc import Iterable
 from pathlib import Path
 
@@ -25,6 +24,8 @@ class Trace:
             raise ValueError(f"trace columns differ in length: {lengths}")
         self.columns = {name: np.asarray(values, dtype=float) for name, values in columns.items()}
         self.rows: np.ndarray | None = None  # the matrix behind the columns, for a trace made by allocate
+        self._allocated: dict[str, np.ndarray] = {}  # allocate's views of rows, to tell a column replaced since
+        self._allocated_index: dict[str, int] = {}
 
     @classmethod
     def allocate(cls, names: Iterable[str], n: int) -> Trace:
@@ -34,6 +35,8 @@ class Trace:
         rows = np.full((n, len(names)), np.nan)
         trace = cls({name: rows[:, i] for i, name in enumerate(names)})
         trace.rows = rows
+        trace._allocated = dict(trace.columns)
+        trace._allocated_index = {name: i for i, name in enumerate(names)}
         return trace
 
     def __getitem__(self, name: str) -> np.ndarray:
@@ -50,7 +53,10 @@ class Trace:
         return self.columns["t"]
 
     def stack(self, names: Iterable[str]) -> np.ndarray:
-        """Channels side by side, shape (n, len(names))."""
+        """Channels side by side, shape (n, len(names)): a copy (for an allocated trace, one gather from `rows`)."""
+        names = list(names)
+        if self.rows is not None and all(self.columns[name] is self._allocated[name] for name in names):
+            return self.rows[:, [self._allocated_index[name] for name in names]]
         return np.column_stack([self.columns[name] for name in names])
 
     def head(self, n: int) -> Trace:
@@ -58,11 +64,9 @@ class Trace:
         return Trace({name: values[:n] for name, values in self.columns.items()})
 
     def to_csv_text(self) -> str:
-        buffer = io.StringIO()
-        np.savetxt(
-            buffer, self.stack(self.columns), fmt=CSV_FORMAT, delimiter=",", header=",".join(self.columns), comments=""
-        )
-        return buffer.getvalue()
+        """The trace as CSV: a header of the column names, then a row per sample in CSV_FORMAT (the text of
+        np.savetxt(fmt=CSV_FORMAT, delimiter=",", header=..., comments=""), byte for byte)."""
+        return ",".join(self.columns) + "\n" + csv_rows(self.stack(self.columns), CSV_FORMAT)
 
     def to_csv(self, path: Path) -> None:
         write_text_atomic(path, self.to_csv_text())
@@ -75,6 +79,40 @@ class Trace:
         if data.size == 0:
             data = np.zeros((0, len(names)))
         return cls({name: data[:, i] for i, name in enumerate(names)})
+
+
+def csv_rows(matrix: np.ndarray, fmt: str = CSV_FORMAT) -> str:
+    """Rows of a float matrix as CSV text, each value `fmt % value`, a comma between values and a newline after
+    each row: the text np.savetxt(fmt=fmt, delimiter=",") writes, byte for byte, in one vectorised pass.
+
+    savetxt formats every cell in Python. A trace repeats itself down its columns (nan for an idle push, a
+    held reference, a constant channel: ~8% of a push trace's cells differ from the one above, ~5% of its
+    values are distinct), so here each distinct value is formatted once, and the cells are laid out from those
+    texts with array operations. Values are told apart by their 64 bits: -0.0 and 0.0 (and nan payloads) keep
+    the text `fmt` gives each.
+    """
+    values = np.asarray(matrix, dtype=float)
+    if values.ndim != 2:
+        raise ValueError(f"csv_rows needs a 2-d matrix, not shape {values.shape}")
+    n, c = values.shape
+    if values.size == 0:
+        return "\n" * n
+    # The runs of equal cells down each column, and which distinct value each run holds.
+    down = np.ascontiguousarray(values.T).view(np.uint64).ravel()
+    run_starts = np.empty(down.size, dtype=bool)
+    run_starts[0] = True
+    np.not_equal(down[1:], down[:-1], out=run_starts[1:])  # (a run may go on into the next column: same value)
+    first = np.flatnonzero(run_starts)
+    distinct, value_of_run = np.unique(down[first], return_inverse=True)
+    value_of_cell = np.repeat(value_of_run, np.diff(first, append=down.size)).reshape(c, n).T
+    value_of_cell = np.ascontiguousarray(value_of_cell)
+    # Each distinct value's text and a comma, NUL-padded to a common width (fmt never writes a NUL).
+    numbers = distinct.view(np.float64).tolist()
+    texts = np.array((f"{fmt},\0" * len(numbers) % tuple(numbers)).encode("ascii").split(b"\0")[:-1])
+    cells = texts[value_of_cell].view(np.uint8).reshape(n, c, texts.dtype.itemsize)
+    cells[np.arange(n), c - 1, np.char.str_len(texts)[value_of_cell[:, -1]] - 1] = ord("\n")  # each row's end
+    laid_out = cells.ravel()
+    return laid_out[laid_out != 0].tobytes().decode("ascii")
 
 
 def push_trace_columns(dof: int, n_pushes: int, extra_channels: tuple[str, ...], skin: bool = False) -> list[str]:
