@@ -1,6 +1,6 @@
-"""Jobs: one run as plain, picklable data (the scenario's file or, for an expanded sweep run, its YAML text;
-controller, seed, options, key), and what a worker does with one: load and run it and make its record and trace
-CSV. Runs are independent, so where they run changes nothing (bench.execution.local, bench.execution.dask)."""
+"""Jobs: one run as plain, picklable data (the scenario, validated once in the parent and sent whole; controller,
+seed, options, key), and what a worker does with one: run it and make its record and trace CSV. Runs are
+independent, so where they run changes nothing (bench.execution.local, bench.execution.dask)."""
 
 from __future__ import annotations
 
@@ -30,8 +30,8 @@ class RunJob:
 
     index: int  # place in the suite: the summary's order
     scenario_name: str
-    scenario_file: str  # the scenario's file: what the record names, and what is loaded if there is no text
-    scenario_text: str | None  # an expanded sweep scenario's YAML, loaded by the worker (no shared files needed)
+    scenario_file: str  # the scenario's file: what the record names, and what is loaded if there is no scenario
+    scenario_text: str | None  # an expanded sweep scenario's YAML, loaded if there is no scenario
     controller: str  # its label as written: a registered name, or NAME[param=value,...] (bench.spec.labels)
     seed: int
     key: str
@@ -42,6 +42,9 @@ class RunJob:
     label_overrides: Mapping[str, Any] = field(default_factory=dict)  # the label's, applied last
     kind: str = DEFAULT_KIND  # the scenario's kind, for the record of a run whose scenario cannot be reloaded
     variant: str | None = None  # the claims variant it runs under (bench.claims), None for an ordinary run
+    # The validated scenario itself (it pickles): a worker runs it as the parent checked it, without parsing its
+    # YAML again. None: loaded from scenario_text or scenario_file where it runs.
+    scenario: LoadedScenario | None = None
 
     @property
     def name(self) -> str:
@@ -105,6 +108,7 @@ def make_jobs(
                     label_overrides=choice.overrides,
                     kind=scenario.kind,
                     variant=variant,
+                    scenario=scenario,
                 )
                 key = run_key(scenario, choice.name, seed, job.run_options(), label=choice.label, variant=variant)
                 jobs.append(dataclasses.replace(job, key=key))
@@ -112,7 +116,10 @@ def make_jobs(
 
 
 def load_job_scenario(job: RunJob) -> LoadedScenario:
-    """The job's scenario, validated again where it runs (from its text if it has one)."""
+    """The job's scenario: the one validated in the parent, else loaded where it runs (from its text if it has
+    one, else its file)."""
+    if job.scenario is not None:
+        return job.scenario
     if job.scenario_text is None:
         return load_scenario(Path(job.scenario_file), params_for=controllers.params_for)
     return load_scenario_text(job.scenario_text, Path(job.scenario_file), params_for=controllers.params_for)
