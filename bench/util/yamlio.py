@@ -7,6 +7,8 @@ positions keyed by the path of each value, so that validation errors can point a
 
 from __future__ import annotations
 
+import collections
+import copy
 import io
 import math
 from dataclasses import dataclass
@@ -81,14 +83,32 @@ def _plain(node: Any, loc: Loc, positions: Positions) -> Any:
     return node
 
 
+# Files parsed in this process, by name and text: (data, positions), handed out as copies.
+_PARSED: collections.OrderedDict[tuple[str, str], tuple[Any, Positions]] = collections.OrderedDict()
+_PARSED_MAX = 256
+
+
 def load_yaml(path: Path) -> tuple[Any, Positions]:
-    """Read one YAML file; raise InputError (with the position) if it is empty or not YAML."""
+    """Read one YAML file; raise InputError (with the position) if it is empty or not YAML.
+
+    A file is parsed once per process while its text stays the same (the round-trip parse that keeps positions
+    costs milliseconds, and several readers look at one file: a sweep's base, a claim's scenarios); a later
+    load reads the text again (microseconds) and, if unchanged, gets a copy of the first parse's data.
+    """
     name = str(path)
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError([Problem(name, 1, 1, "<file>", f"cannot be read: {exc}")]) from exc
-    return load_yaml_text(text, name)
+    parsed = _PARSED.get((name, text))
+    if parsed is None:
+        parsed = load_yaml_text(text, name)
+        _PARSED[(name, text)] = (copy.deepcopy(parsed[0]), parsed[1])
+        if len(_PARSED) > _PARSED_MAX:
+            _PARSED.popitem(last=False)
+        return parsed[0], dict(parsed[1])
+    _PARSED.move_to_end((name, text))
+    return copy.deepcopy(parsed[0]), dict(parsed[1])
 
 
 def load_yaml_text(text: str, name: str) -> tuple[Any, Positions]:
