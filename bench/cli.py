@@ -211,7 +211,7 @@ def _execute(args: argparse.Namespace, executor, jobs: list, scenarios, out: Pat
     from bench.execution.prepare import prepare_shared
     from bench.results.writer import ResultsWriter
 
-    writer = ResultsWriter(out, summary_interval_s=1.0)
+    writer = ResultsWriter(out)
     progress = None
     try:
         training = _TrainingProgress()
@@ -233,7 +233,7 @@ def _execute(args: argparse.Namespace, executor, jobs: list, scenarios, out: Pat
         if progress is not None:
             progress.close()
         print(
-            f"touchbench: interrupted: {len(writer.runs)} of {len(jobs)} runs finished and kept in {out}; "
+            f"touchbench: interrupted: {len(writer)} of {len(jobs)} runs finished and kept in {out}; "
             f"`--resume --out {out}` completes the rest",
             file=sys.stderr,
         )

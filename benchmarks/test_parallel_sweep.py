@@ -41,7 +41,7 @@ def _sweep_seconds(tmp: Path, workers: int, label: str) -> float:
     scenarios = sweep.write_scenarios(out)
     jobs = make_jobs(scenarios, list(sweep.controllers), texts=sweep.texts())
     assert len(jobs) == RUNS
-    writer = ResultsWriter(out, summary_interval_s=1.0)
+    writer = ResultsWriter(out)
     start = time.perf_counter()
     with LocalPool(workers) as pool:
         counts = run_suite(jobs, pool, writer)

@@ -18,6 +18,7 @@ BAD_STATUSES = frozenset({FAILED, DIVERGED, CRASHED})  # a run that makes `run` 
 RECORDS_DIR = "runs"  # one JSON record per finished run, named like its trace
 TRACES_DIR = "traces"
 SUMMARY_FILE = "summary.json"
+INDEX_FILE = "index.jsonl"  # the records this writer took, a JSON line each as they came: summary.json's source
 
 
 def label_filename(label: str) -> str:

@@ -1,68 +1,102 @@
-"""The results writer (schema 1): summary.json, one record file and one trace CSV per run, each written atomically.
+"""The results writer (schema 1): one trace CSV and one record file per run, an index of the records, and
+summary.json built from the index. Schema 1 may gain fields; it never renames or drops one.
 
-Every finished run is its own record file (runs/), so results already computed survive a later failure or
-an interrupt; summary.json is rebuilt from the records. Schema 1 may gain fields; it never renames or drops one.
+What each file needs, and gets (bench.results.storage):
+- a trace and a record: replaced atomically, the trace first, so a record on disk marks a finished run whose
+  trace is whole; they are what `--resume` reads. A finished run survives the death of any process at once,
+  and a power cut after the next sync (at most every SYNC_INTERVAL_S, and at the end);
+- index.jsonl: the records in the order they came, appended a line each (a torn last line is ignored): so
+  that the parent's cost per run stays constant, holding no record in memory and rewriting nothing;
+- summary.json: built from the index at the end, on an interrupt and on demand (`write_summary`), atomically;
+  a crash may lose it (the records stay, and `--resume` builds it again).
 """
 
 from __future__ import annotations
 
 import datetime as dt
 import json
-import math
 import time
+from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 from bench import __version__
 from bench.results.keys import code_version
-from bench.results.schema import RECORDS_DIR, SCHEMA_VERSION, SUMMARY_FILE, TRACES_DIR, record_filename
+from bench.results.schema import (
+    INDEX_FILE,
+    RECORDS_DIR,
+    SCHEMA_VERSION,
+    SUMMARY_FILE,
+    TRACES_DIR,
+    record_filename,
+)
+from bench.results.storage import open_replacing, sync_filesystem, write_text_replacing
 from bench.sim.physics import pybullet_version
-from bench.util.atomic import fsync_dir, write_text_atomic
 from bench.util.jsonsafe import json_safe
 
 
 class ResultsWriter:
-    """The results directory: traces, one record file per finished run, and summary.json rebuilt from them.
+    """The results directory: traces, one record file per finished run, the index, and summary.json.
 
-    Each record is written (atomically, fsynced) after its trace, so a record on disk marks a finished run.
-    summary.json lists the records in job order; it is rewritten by `write_summary()`, which callers make at
-    the end or on an interrupt, and while runs finish at most every `summary_interval_s` (0: after every run),
-    the interval stretched to SUMMARY_COST_FACTOR times the last rewrite's cost: a rewrite grows with the
-    records, so without the stretch a large sweep's parent would do little but rewrite the summary (at most
-    1 / SUMMARY_COST_FACTOR of the time goes to it).
+    Per record the parent writes its files and one index line, and keeps only where that line is: its cost
+    does not grow with the run count. summary.json lists the records in job order.
     """
 
-    SUMMARY_COST_FACTOR = 20.0
+    SYNC_INTERVAL_S = 1.0
+    SYNC_COST_FACTOR = 20.0  # a sync waits at least this many times the last one's cost: at most 1/20 of the time
 
-    def __init__(self, out_dir: Path, *, summary_interval_s: float = 0.0):
+    def __init__(self, out_dir: Path):
         self.out_dir = out_dir
-        self.summary_interval_s = summary_interval_s
-        self._records: dict[int, dict[str, Any]] = {}
-        self._next_summary = -math.inf
         self.created = dt.datetime.now(dt.timezone.utc).replace(microsecond=0).isoformat().replace("+00:00", "Z")
+        self._lines: dict[int, tuple[int, int]] = {}  # job index -> (offset, length) of its record's index line
+        self._index_bytes: int | None = None  # the index's length; None: not started (a writer that only reads)
+        self._next_sync = time.monotonic() + self.SYNC_INTERVAL_S
         (out_dir / TRACES_DIR).mkdir(parents=True, exist_ok=True)
         (out_dir / RECORDS_DIR).mkdir(exist_ok=True)
 
+    def __len__(self) -> int:
+        """How many records this writer took (finished and resumed)."""
+        return len(self._lines)
+
     @property
     def runs(self) -> list[dict[str, Any]]:
-        """The records so far, in job order."""
-        return [self._records[i] for i in sorted(self._records)]
+        """The records so far, in job order (read back from the index)."""
+        return [json.loads(line)["record"] for line in self._index_lines()]
 
     def add_record(self, record: dict[str, Any], trace_text: str | None = None, *, index: int | None = None):
-        """Write a finished run: its trace (if given), then its record file; summary.json when due."""
+        """Write a finished run: its trace (if given), then its record file; then take it into the index."""
         if trace_text is not None:
-            write_text_atomic(self.out_dir / record["trace"], trace_text)
+            write_text_replacing(self.out_dir / record["trace"], trace_text)
+        safe = json_safe(record)
         path = self.record_path(record["scenario"], record["controller"], record["seed"], record.get("variant"))
-        write_text_atomic(path, json.dumps(json_safe(record), indent=2, allow_nan=False) + "\n")
-        fsync_dir(path.parent)
-        self.keep(record, index=index)
+        write_text_replacing(path, json.dumps(safe, indent=2, allow_nan=False) + "\n")
+        self._take(safe, index)
+        if time.monotonic() >= self._next_sync:
+            self.sync()
         return record
 
     def keep(self, record: dict[str, Any], *, index: int | None = None) -> None:
         """Take a record (already on disk) into the summary at its job index (default: after the others)."""
-        self._records[len(self._records) if index is None else index] = record
-        if self.summary_interval_s <= 0 or time.monotonic() >= self._next_summary:
-            self.write_summary()
+        self._take(json_safe(record), index)
+
+    def _take(self, safe: dict[str, Any], index: int | None) -> None:
+        index = len(self._lines) if index is None else index
+        line = json.dumps({"index": index, "record": safe}, allow_nan=False).encode("utf-8") + b"\n"
+        offset = self._index_bytes or 0
+        with open(self.out_dir / INDEX_FILE, "wb" if self._index_bytes is None else "ab") as index_file:
+            index_file.write(line)  # a whole line as it comes: a crash tears at most the last
+        self._index_bytes = offset + len(line)
+        self._lines[index] = (offset, len(line))
+
+    def _index_lines(self) -> Iterator[bytes]:
+        """The records' index lines, in job order."""
+        if not self._lines:
+            return
+        with open(self.out_dir / INDEX_FILE, "rb") as index:
+            for job in sorted(self._lines):
+                offset, length = self._lines[job]
+                index.seek(offset)
+                yield index.read(length)
 
     def record_path(self, scenario: str, controller: str, seed: int, variant: str | None = None) -> Path:
         return self.out_dir / RECORDS_DIR / record_filename(scenario, controller, seed, variant)
@@ -85,19 +119,45 @@ class ResultsWriter:
             return None
         return record
 
-    def summary(self) -> dict[str, Any]:
+    def header(self) -> dict[str, Any]:
+        """summary.json's fields before its runs, in its order."""
         return {
             "schema": SCHEMA_VERSION,
             "touchbench_version": __version__,
             "code_version": code_version(),
             "pybullet_version": pybullet_version(),
             "created": self.created,
-            "runs": self.runs,
         }
 
+    def summary(self) -> dict[str, Any]:
+        return {**self.header(), "runs": self.runs}
+
     def write_summary(self) -> None:
+        """Build summary.json from the index (the text of json.dumps(summary, indent=2), byte for byte, written
+        a record at a time), then make the results durable."""
+        with open_replacing(self.out_dir / SUMMARY_FILE) as out:
+            write_summary_text(out, self.header(), self._index_lines())
+        self.sync()
+
+    def sync(self) -> None:
+        """Make every file written so far durable (one filesystem flush, bench.results.storage); the next
+        sync while runs finish is due SYNC_INTERVAL_S later, stretched to SYNC_COST_FACTOR times this one's
+        cost."""
         start = time.monotonic()
-        text = json.dumps(json_safe(self.summary()), indent=2, allow_nan=False) + "\n"
-        write_text_atomic(self.out_dir / SUMMARY_FILE, text)
+        sync_filesystem(self.out_dir)
         done = time.monotonic()
-        self._next_summary = done + max(self.summary_interval_s, self.SUMMARY_COST_FACTOR * (done - start))
+        self._next_sync = done + max(self.SYNC_INTERVAL_S, self.SYNC_COST_FACTOR * (done - start))
+
+
+def write_summary_text(out: IO[str], header: dict[str, Any], index_lines: Iterator[bytes]) -> None:
+    """summary.json's text, as json.dumps({**header, "runs": runs}, indent=2, allow_nan=False) + "\\n" gives it,
+    written one run at a time: each run is its record dumped with indent=2 and indented by two levels (JSON text
+    has no raw newline inside a string, so every line of it is one of the record's lines)."""
+    opening = json.dumps({**header, "runs": []}, indent=2, allow_nan=False)
+    out.write(opening.removesuffix("[]\n}"))
+    first = True
+    for line in index_lines:
+        record = json.dumps(json.loads(line)["record"], indent=2, allow_nan=False)
+        out.write(("[\n    " if first else ",\n    ") + record.replace("\n", "\n    "))
+        first = False
+    out.write("[]\n}\n" if first else "\n  ]\n}\n")
