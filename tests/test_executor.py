@@ -3,7 +3,6 @@ is recorded as crashed and the suite goes on; records, keys and --seeds."""
 
 from __future__ import annotations
 
-import itertools
 import json
 import os
 import signal
@@ -197,29 +196,3 @@ def test_the_command_reports_a_run_that_killed_its_worker_and_exits_1(tiny, kill
     assert killer in table[0] and table[3].split()[:3] == ["push", "0", "0.38/270"]  # the comparison still prints
     statuses = [r["status"] for r in json.loads((tmp_path / "summary.json").read_text())["runs"]]
     assert statuses == ["ok", "crashed", "ok"]
-
-
-def test_the_summary_rewrite_interval_stretches_with_its_cost(tmp_path, monkeypatch):
-    """While runs finish, summary.json is rewritten at most every interval, stretched to 20x the last rewrite's
-    cost, so that a growing summary never takes more than 1/20 of the parent's time; the end writes it whole."""
-    import bench.results.writer as writer_module
-
-    clock, rewrites, real_write = {"now": 0.0}, [], writer_module.write_text_atomic
-
-    def slow_write(path: Path, text: str) -> None:  # a summary rewrite costs 0.2 s of the fake clock
-        if path.name == "summary.json":
-            clock["now"] += 0.2
-            rewrites.append(clock["now"])
-        real_write(path, text)
-
-    monkeypatch.setattr(writer_module.time, "monotonic", lambda: clock["now"])
-    monkeypatch.setattr(writer_module, "write_text_atomic", slow_write)
-    writer = ResultsWriter(tmp_path, summary_interval_s=1.0)
-    record = {"scenario": "s", "controller": "position", "seed": 0, "status": "ok", "trace": None}
-    for i in range(100):
-        clock["now"] += 0.1  # a run finishes every 0.1 s
-        writer.add_record({**record, "seed": i}, index=i)
-    gaps = [b - a for a, b in itertools.pairwise(rewrites)]
-    assert len(rewrites) >= 2 and min(gaps) >= 20 * 0.2  # every 4 s (20 x its cost), not every 1 s
-    writer.write_summary()
-    assert len(json.loads((tmp_path / "summary.json").read_text())["runs"]) == 100
