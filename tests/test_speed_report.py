@@ -43,3 +43,18 @@ def test_the_floor_pushes_and_steps_the_same_world():
             moved = np.abs(bench.world.joint_states().q_rad - before).max()
         # the floor's 30 N push moves the free (torque-mode) arm; the held arm's velocity motors hold it
         assert (moved > 0.05) if mode == "torque" else (moved < 0.05), (mode, moved)
+
+
+def test_the_whole_run_and_the_writer_are_judged_at_most_their_bounds():
+    results = bench_json({"test_plain_step_baseline": 30.0 * PERIODS_PER_ROUND, "test_whole_run": 1e6})
+    results["benchmarks"][1]["extra_info"] = {"ratio": 1.12}
+    results["benchmarks"].append(
+        {"name": "test_writer_bookkeeping", "stats": {"median": 30.0}, "extra_info": {"worst_ms_per_run": 1.3}}
+    )
+    text, ok = ratio_report(results)
+    lines = dict(line.split(": ", 1) for line in text.splitlines())
+    assert lines["test_whole_run"] == "ratio 1.12x (bound <= 1.15x) PASS"
+    assert lines["test_writer_bookkeeping"] == "worst_ms_per_run 1.3 ms (bound <= 1 ms) FAIL"
+    assert ok is False
+    results["benchmarks"][2]["extra_info"]["worst_ms_per_run"] = 0.4
+    assert ratio_report(results)[1] is True

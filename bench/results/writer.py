@@ -48,7 +48,7 @@ class ResultsWriter:
     def __init__(self, out_dir: Path):
         self.out_dir = out_dir
         self.created = dt.datetime.now(dt.timezone.utc).replace(microsecond=0).isoformat().replace("+00:00", "Z")
-        self._lines: dict[int, tuple[int, int]] = {}  # job index -> (offset, length) of its record's index line
+        self._lines: dict[int, tuple[int, int, Path]] = {}  # job index -> its index line (offset, length), its file
         self._index_bytes: int | None = None  # the index's length; None: not started (a writer that only reads)
         self._next_sync = time.monotonic() + self.SYNC_INTERVAL_S
         (out_dir / TRACES_DIR).mkdir(parents=True, exist_ok=True)
@@ -61,42 +61,64 @@ class ResultsWriter:
     @property
     def runs(self) -> list[dict[str, Any]]:
         """The records so far, in job order (read back from the index)."""
-        return [json.loads(line)["record"] for line in self._index_lines()]
+        return [json.loads(line)["record"] for line, _ in self._index_lines()]
 
     def add_record(self, record: dict[str, Any], trace_text: str | None = None, *, index: int | None = None):
         """Write a finished run: its trace (if given), then its record file; then take it into the index."""
         if trace_text is not None:
             write_text_replacing(self.out_dir / record["trace"], trace_text)
-        safe = json_safe(record)
+        try:  # most records hold no nan or inf: json_safe's walk is needed only if one does
+            safe, text = record, json.dumps(record, indent=2, allow_nan=False)
+        except ValueError:
+            safe = json_safe(record)
+            text = json.dumps(safe, indent=2, allow_nan=False)
         path = self.record_path(record["scenario"], record["controller"], record["seed"], record.get("variant"))
-        write_text_replacing(path, json.dumps(safe, indent=2, allow_nan=False) + "\n")
-        self._take(safe, index)
+        write_text_replacing(path, text + "\n")
+        self._take(safe, index, path)
         if time.monotonic() >= self._next_sync:
             self.sync()
         return record
 
     def keep(self, record: dict[str, Any], *, index: int | None = None) -> None:
         """Take a record (already on disk) into the summary at its job index (default: after the others)."""
-        self._take(json_safe(record), index)
+        record = json_safe(record)
+        path = self.record_path(record["scenario"], record["controller"], record["seed"], record.get("variant"))
+        self._take(record, index, path)
 
-    def _take(self, safe: dict[str, Any], index: int | None) -> None:
+    def _take(self, safe: dict[str, Any], index: int | None, record_file: Path) -> None:
+        """Append the record's line to the index; remember where it is, and the record's file."""
         index = len(self._lines) if index is None else index
         line = json.dumps({"index": index, "record": safe}, allow_nan=False).encode("utf-8") + b"\n"
         offset = self._index_bytes or 0
         with open(self.out_dir / INDEX_FILE, "wb" if self._index_bytes is None else "ab") as index_file:
             index_file.write(line)  # a whole line as it comes: a crash tears at most the last
         self._index_bytes = offset + len(line)
-        self._lines[index] = (offset, len(line))
+        self._lines[index] = (offset, len(line), record_file)
 
-    def _index_lines(self) -> Iterator[bytes]:
-        """The records' index lines, in job order."""
+    def _index_lines(self) -> Iterator[tuple[bytes, Path]]:
+        """The records' index lines, in job order, each with its record's file."""
         if not self._lines:
             return
         with open(self.out_dir / INDEX_FILE, "rb") as index:
             for job in sorted(self._lines):
-                offset, length = self._lines[job]
+                offset, length, record_file = self._lines[job]
                 index.seek(offset)
-                yield index.read(length)
+                yield index.read(length), record_file
+
+    def _record_texts(self) -> Iterator[str]:
+        """Each record in job order as json.dumps(record, indent=2) writes it: its record file's text, which is
+        that already (indenting is the costly part of a record's JSON), if the file still holds this record;
+        else dumped again from the index."""
+        for line, record_file in self._index_lines():
+            record = json.loads(line)["record"]
+            try:
+                text = record_file.read_text(encoding="utf-8").removesuffix("\n")
+                if json.loads(text) == record:
+                    yield text
+                    continue
+            except (OSError, ValueError):
+                pass
+            yield json.dumps(record, indent=2, allow_nan=False)
 
     def record_path(self, scenario: str, controller: str, seed: int, variant: str | None = None) -> Path:
         return self.out_dir / RECORDS_DIR / record_filename(scenario, controller, seed, variant)
@@ -136,7 +158,7 @@ class ResultsWriter:
         """Build summary.json from the index (the text of json.dumps(summary, indent=2), byte for byte, written
         a record at a time), then make the results durable."""
         with open_replacing(self.out_dir / SUMMARY_FILE) as out:
-            write_summary_text(out, self.header(), self._index_lines())
+            write_summary_text(out, self.header(), self._record_texts())
         self.sync()
 
     def sync(self) -> None:
@@ -149,15 +171,14 @@ class ResultsWriter:
         self._next_sync = done + max(self.SYNC_INTERVAL_S, self.SYNC_COST_FACTOR * (done - start))
 
 
-def write_summary_text(out: IO[str], header: dict[str, Any], index_lines: Iterator[bytes]) -> None:
+def write_summary_text(out: IO[str], header: dict[str, Any], record_texts: Iterator[str]) -> None:
     """summary.json's text, as json.dumps({**header, "runs": runs}, indent=2, allow_nan=False) + "\\n" gives it,
-    written one run at a time: each run is its record dumped with indent=2 and indented by two levels (JSON text
-    has no raw newline inside a string, so every line of it is one of the record's lines)."""
+    written one run at a time from each record's json.dumps(record, indent=2): indented by two levels (JSON
+    text has no raw newline inside a string, so every line of it is one of the record's lines)."""
     opening = json.dumps({**header, "runs": []}, indent=2, allow_nan=False)
     out.write(opening.removesuffix("[]\n}"))
     first = True
-    for line in index_lines:
-        record = json.dumps(json.loads(line)["record"], indent=2, allow_nan=False)
+    for record in record_texts:
         out.write(("[\n    " if first else ",\n    ") + record.replace("\n", "\n    "))
         first = False
     out.write("[]\n}\n" if first else "\n  ]\n}\n")

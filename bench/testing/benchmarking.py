@@ -27,6 +27,11 @@ from bench.spec.sensors import TORQUE_PROFILES
 from bench.util.constants import PHYSICS_RATE_HZ
 
 BOUNDS = {"position": 2.0, "admittance": 2.5, "skin": 3.5, "hybrid": 4.5}
+# Figures a benchmark measures itself (in its extra_info), lower being better: name -> (figure, bound, unit).
+MEASURED_BOUNDS = {
+    "test_whole_run": ("ratio", 1.15, "x"),  # a whole run through the serial executor over its episode alone
+    "test_writer_bookkeeping": ("worst_ms_per_run", 1.0, " ms"),  # the parent's time per run, 1,000 and many
+}
 BASELINE = "test_plain_step_baseline"
 PERIOD_TEST = "test_control_period"
 FLOOR_TEST = "test_engine_floor"
@@ -136,6 +141,12 @@ def ratio_report(results: dict) -> tuple[str, bool]:
         if name == BASELINE:
             continue
         info = next((b.get("extra_info", {}) for b in results["benchmarks"] if b["name"] == name), {})
+        if name in MEASURED_BOUNDS and MEASURED_BOUNDS[name][0] in info:  # at most the bound
+            figure, bound, unit = MEASURED_BOUNDS[name]
+            verdict = "PASS" if info[figure] <= bound else "FAIL"
+            ok = ok and verdict == "PASS"
+            lines.append(f"{name}: {figure} {info[figure]:.3g}{unit} (bound <= {bound:g}{unit}) {verdict}")
+            continue
         if "ratio" in info and "bound" in info:  # a speed-up measured inside the benchmark (higher is better)
             verdict = "PASS" if info["ratio"] >= info["bound"] else "FAIL"
             ok = ok and verdict == "PASS"
