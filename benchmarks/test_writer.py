@@ -104,6 +104,7 @@ def test_writer_bookkeeping(benchmark, tmp_path):
             "first_1000_ms_per_run": 1e3 * big[0] / WINDOW,
             "last_1000_ms_per_run": 1e3 * big[-1] / WINDOW,
             "median_1000_ms_per_run": 1e3 * statistics.median(big) / WINDOW,
+            "windows_ms_per_run": [round(1e3 * w / WINDOW, 3) for w in big],
             "summary_s": {str(runs): r["summary_s"] for runs, r in results.items()},
         }
     )

@@ -229,3 +229,22 @@ def test_trace_csv_round_trip(suite_run):
     trace = Trace.from_csv(path)
     assert len(trace) == 2500 and "tau1_est" in trace
     assert trace.to_csv_text() == path.read_text()
+
+
+def test_resume_builds_the_summary_and_index_from_the_records_on_disk(write_scenario, tmp_path, capsys):
+    path = write_scenario(
+        "duration: 0.6\npushes:\n  - {start: 0.1, duration: 0.4, peak: 20, location: 0.38, direction: left}\n"
+    )
+    out = tmp_path / "out"
+    args = ["run", str(path), "--controllers", "position,admittance", "--serial", "--out", str(out)]
+    assert main(args) == 0
+    first = json.loads((out / "summary.json").read_text())
+    (out / "summary.json").unlink()  # as a crash of the parent may leave it
+    (out / "index.jsonl").write_text('{"index": 0, "rec', encoding="utf-8")  # torn by the crash
+    capsys.readouterr()
+    assert main([*args, "--resume"]) == 0
+    assert "2 run(s) already complete, 0 run now" in capsys.readouterr().err
+    again = json.loads((out / "summary.json").read_text())
+    assert again["runs"] == first["runs"]  # the very records, in job order
+    index = [json.loads(line) for line in (out / "index.jsonl").read_text().splitlines()]
+    assert [entry["index"] for entry in index] == [0, 1] and [e["record"] for e in index] == first["runs"]
