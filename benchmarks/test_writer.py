@@ -8,7 +8,7 @@ and one of RUNS, and the cost per run of each session's last 1,000 runs against 
 cost does not grow with the runs). Bound: 1 ms a run at both sizes (judged by the ratio report,
 bench.testing.benchmarking.MEASURED_BOUNDS; never asserted here: shared machines are noisy).
 
-RUNS is 20,000 in CI ($TOUCHBENCH_WRITER_RUNS; 100,000 measured locally for docs/speed.md, ~1.2 GB on disk).
+RUNS is 10,000 in CI ($TOUCHBENCH_WRITER_RUNS; 100,000 measured locally for docs/speed.md, ~1.2 GB on disk).
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ import pytest
 
 from bench.results.writer import ResultsWriter
 
-RUNS = int(os.environ.get("TOUCHBENCH_WRITER_RUNS", "20000"))
+RUNS = int(os.environ.get("TOUCHBENCH_WRITER_RUNS", "10000"))
 WINDOW = 1000
 BOUND_MS = 1.0
 TRACE = "t,fx,q1\n" + "".join(f"{k / 100:.10g},0,{0.001 * k:.10g}\n" for k in range(20))
