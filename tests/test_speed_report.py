@@ -52,3 +52,18 @@ def test_an_absolute_bound_is_judged_in_seconds():
     assert "test_render_fig5: 12.50 s (absolute bound 20 s) PASS" in text.splitlines() and ok
     text, ok = ratio_report(bench_json({**times, "test_render_fig5": 21.0e6}))
     assert "test_render_fig5: 21.00 s (absolute bound 20 s) FAIL" in text.splitlines() and not ok
+
+
+def test_the_whole_run_and_the_writer_are_judged_at_most_their_bounds():
+    results = bench_json({"test_plain_step_baseline": 30.0 * PERIODS_PER_ROUND, "test_whole_run": 1e6})
+    results["benchmarks"][1]["extra_info"] = {"ratio": 1.12}
+    results["benchmarks"].append(
+        {"name": "test_writer_bookkeeping", "stats": {"median": 30.0}, "extra_info": {"worst_ms_per_run": 1.3}}
+    )
+    text, ok = ratio_report(results)
+    lines = dict(line.split(": ", 1) for line in text.splitlines())
+    assert lines["test_whole_run"] == "ratio 1.12x (bound <= 1.15x) PASS"
+    assert lines["test_writer_bookkeeping"] == "worst_ms_per_run 1.3 ms (bound <= 1 ms) FAIL"
+    assert ok is False
+    results["benchmarks"][2]["extra_info"]["worst_ms_per_run"] = 0.4
+    assert ratio_report(results)[1] is True
