@@ -86,10 +86,11 @@ def _saturated_three_40mm():
     return FastSolver(mesh), elements, 1.0 + rise[elements]
 
 
-@pytest.mark.parametrize("path", ["fast-warm", "fast-cold", "exact"])
+@pytest.mark.parametrize("path", ["fast-warm", "fast-warm-new-pressure", "fast-cold", "exact"])
 def test_forward_frame_saturated(benchmark, path):
     """One frame's forward model, three saturated 40 mm contacts: the fast path with its per-element-set data
-    kept (consecutive frames of a push) or rebuilt every call, and the exact update as the same-run baseline."""
+    kept (consecutive frames of a push: the same inputs, or the same elements at a new pressure each frame) or
+    rebuilt every call, and the exact update as the same-run baseline (budget 0.2 ms for the fast ones)."""
     solver, elements, conductivity = _saturated_three_40mm()
     if path == "exact":
         benchmark(solver.delta_v_exact, elements, conductivity)
@@ -100,5 +101,13 @@ def test_forward_frame_saturated(benchmark, path):
             return solver.delta_v(elements, conductivity)
 
         benchmark(cold)
+    elif path == "fast-warm-new-pressure":
+        levels = [1.0 + (conductivity - 1.0) * scale for scale in np.linspace(0.5, 1.0, 7)]
+        frames = iter(range(10**9))
+
+        def ramp():
+            return solver.delta_v(elements, levels[next(frames) % len(levels)])
+
+        benchmark(ramp)
     else:
         benchmark(solver.delta_v, elements, conductivity)

@@ -1,6 +1,7 @@
 """EIT skin forward model: protocol layout, mesh validity and determinism, exactness of the Woodbury update and
-the 1% accuracy of the fast path against pyEIT's own FEM, why a linearisation would not do, determinism of the
-fast path (cache-independent), and the on-disk cache. Speed is measured in benchmarks/test_speed.py."""
+of the fast path (interface condensation) against it, the 1% accuracy budget against pyEIT's own FEM, why a
+linearisation would not do, determinism of the fast path (cache-independent), and the on-disk cache. Speed is
+measured in benchmarks/test_speed.py."""
 
 from __future__ import annotations
 
@@ -317,22 +318,42 @@ def test_fast_path_within_one_percent_of_fem(mesh, coverage, full, fast, v_basel
     assert max(errors) <= 0.01, (max(errors), float(np.median(errors)))
 
 
-def test_fast_path_is_approximate_and_one_sided(mesh, coverage, fast):
-    for contacts in (WORST, [((0.28, 0.03), 0.04, 3e4)], [((0.1, 0.1), 0.02, 1e6), ((0.13, 0.1), 0.03, 5e3)]):
-        idx, cond = touch(coverage, mesh, contacts)
-        assert touched_nodes(mesh, idx) > fast.EXACT_MAX_NODES
+def test_interface_condensation_equals_exact_update(mesh, coverage, fast):
+    """The fast path (interface condensation) is exact: it equals the node-space Woodbury update to rounding, over
+    the touch model's random contacts and cases that exercise each branch (uniform plateaus eliminated as groups,
+    no plateau at all, two plateaus in one component, electrodes, the reference node, conductivities below the
+    baseline, one component spanning overlapping contacts)."""
+    rng = np.random.default_rng(20161107)
+    cases = [touch(coverage, mesh, random_contacts(rng)) for _ in range(30)]
+    cases += [touch(coverage, mesh, contacts) for contacts in (WORST, [((0.28, 0.03), 0.04, 3e4)])]
+    cases.append(touch(coverage, mesh, [((0.12, 0.12), 0.035, SATURATED_PA), ((0.17, 0.12), 0.035, 2e4)]))
+    cases.append(touch(coverage, mesh, [(tuple(mesh.nodes[5]), 0.04, SATURATED_PA)]))  # over an electrode
+    cases.append(touch(coverage, mesh, [(tuple(mesh.nodes[fast.ref_node]), 0.03, SATURATED_PA)]))
+    at_ref = disc(mesh, mesh.nodes[fast.ref_node], 0.035)
+    cases.append((at_ref, np.full(at_ref.size, 20.0)))  # one plateau, the reference node inside it
+    plateau = disc(mesh, [0.16, 0.125], 0.04)
+    cases.append((plateau, np.full(plateau.size, 9.0)))  # a uniform disc: no non-uniform inner node
+    cases.append((plateau, np.where(np.arange(plateau.size) % 2 == 0, 0.5, 3.0)))  # below and above baseline
+    two = np.concatenate([disc(mesh, [0.1, 0.1], 0.03), disc(mesh, [0.22, 0.1], 0.03)])
+    cases.append((two, np.where(np.arange(two.size) < two.size // 2, 4.0, 7.0)))  # two plateaus, two values
+    errors, groups, without_inner_rim, condensed = [], 0, 0, 0
+    for idx, cond in cases:
+        order = np.argsort(idx)
+        idx, cond = idx[order], cond[order]
         dv_fast, dv_exact = fast.delta_v(idx, cond), fast.delta_v_exact(idx, cond)
-        assert not np.array_equal(dv_fast, dv_exact)  # the fast path really ran ...
-        assert 1e-7 < rel_err(dv_fast, dv_exact) <= 0.01  # ... and is close
-        # a Galerkin solve of the SPD polarisation problem: 0 <= dV_fast <= dV_exact as (15 x 15) PSD matrices
-        q_fast = fast._reduced_pairs(fast._support(idx), cond - ef.BASELINE_CONDUCTIVITY)
-        q_exact = fast._exact_pairs(idx, cond)[:15, :15]
-        scale = np.abs(q_exact).max()
-        assert np.linalg.eigvalsh(0.5 * (q_fast + q_fast.T)).min() >= -1e-9 * scale
-        assert np.linalg.eigvalsh(0.5 * ((q_exact - q_fast) + (q_exact - q_fast).T)).min() >= -1e-9 * scale
-    # conductivities at or below the baseline take the exact path, bit for bit
-    lower = np.where(np.arange(idx.size) % 2 == 0, 0.5, cond)
-    np.testing.assert_array_equal(fast.delta_v(idx, lower), fast.delta_v_exact(idx, lower))
+        interface = fast._interface(idx)
+        if interface is None:
+            np.testing.assert_array_equal(dv_fast, dv_exact)  # small touches take the exact update itself
+            continue
+        condensed += 1
+        assert fast._condensed_pairs(interface, cond) is not None
+        split = next(iter(interface.splits.values())) if len(interface.splits) == 1 else None
+        if split is not None:
+            groups += split.representatives.size > 0
+            without_inner_rim += any(component[0] == 0 for component in split.components)
+        errors.append(rel_err(dv_fast, dv_exact))
+    assert condensed >= 20 and groups >= 15 and without_inner_rim >= 1  # every branch ran
+    assert max(errors) <= 1e-9, max(errors)
 
 
 def test_light_touch_clearly_above_noise(mesh, coverage, full, fast, v_baseline):
@@ -357,30 +378,16 @@ def test_fast_path_deterministic_and_cache_independent(mesh, coverage, fast):
     for other in others:  # more element sets than the LRU cache keeps: the first one is evicted
         fast.delta_v(*other)
     np.testing.assert_array_equal(fast.delta_v(idx, cond), first)
-    fast.delta_v(idx, 0.5 * (cond + 1.0))  # same elements, other rises (another rim pattern may be built)
+    fast.delta_v(idx, 0.5 * (cond + 1.0))  # same elements, other rises (the same pattern of equal ones)
+    uneven = cond * (1.0 + 1e-3 * (np.arange(idx.size) % 3))  # another pattern: plateaus split into groups
+    uneven_first = fast.delta_v(idx, uneven)
+    np.testing.assert_array_equal(fast.delta_v(idx, cond), first)  # back to the first pattern
+    fast.clear_support_cache()
+    np.testing.assert_array_equal(fast.delta_v(idx, uneven), uneven_first)
     fast.clear_support_cache()
     np.testing.assert_array_equal(fast.delta_v(idx, cond), first)  # cold
     np.testing.assert_array_equal(ef.FastSolver(mesh).delta_v(idx, cond), first)  # another instance, from disk
     assert not np.array_equal(fast.delta_v(idx, 0.5 * (cond + 1.0)), first)
-
-
-def test_sparse_kernels_match_scipy_public_api():
-    rng = np.random.default_rng(3)
-    n_row, n_col, n_vecs = 40, 25, 15
-    ptr = np.arange(0, 3 * n_row + 1, 3)
-    ind = rng.integers(0, n_col, 3 * n_row).astype(np.intp)
-    data = rng.standard_normal(3 * n_row)
-    dense = np.zeros((n_row, n_col))
-    np.add.at(dense, (np.repeat(np.arange(n_row), 3), ind), data)
-    x_col, x_row = rng.standard_normal((n_col, n_vecs)), rng.standard_normal((n_row, n_vecs))
-    for gather in {ef._gather, ef._gather_public}:
-        out = np.ones((n_row, n_vecs))
-        gather(n_row, n_col, n_vecs, ptr, ind, data, x_col, out)
-        np.testing.assert_allclose(out, 1.0 + dense @ x_col, rtol=1e-13, atol=1e-13)
-    for scatter in {ef._scatter, ef._scatter_public}:  # the same arrays read as a CSC matrix: the transpose
-        out = np.ones((n_col, n_vecs))
-        scatter(n_col, n_row, n_vecs, ptr, ind, data, x_row, out)
-        np.testing.assert_allclose(out, 1.0 + dense.T @ x_row, rtol=1e-13, atol=1e-13)
 
 
 # --------------------------------------------------------------------------------------------------------- cache

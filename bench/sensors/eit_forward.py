@@ -11,9 +11,9 @@ Why several solvers: `FullSolver` is pyEIT's own FEM (the reference, one sparse 
 reference-node handling, same excitation vectors and measurement pairs) and starts from the precomputed no-touch
 solution. `FastSolver.delta_v_exact` adds the exact low-rank (Woodbury) correction for the touched nodes: equal to
 pyEIT's result to rounding, but O(m^3) in the m touched nodes (1.5-2 ms for three 40 mm contacts).
-`FastSolver.delta_v`, the one frames use, solves the touch's polarisation equation on a three-step block Krylov
-space with a Clausius-Mossotti preconditioner (method and error bound: FastSolver's docstring): within 1% of the
-FEM over 1-3 contacts of 5-40 mm at any pressure (measured worst ~0.5%), ~4-5x faster than the exact update for
+`FastSolver.delta_v`, the one frames use, is the same exact update condensed onto the outer rim of the touched
+region (the nodes with an untouched element), with each contact's plateau of equal conductivity eliminated in
+closed form (method: FastSolver's docstring): equal to the exact update to rounding, several times faster for
 large touches; touches of at most FastSolver.EXACT_MAX_NODES nodes take the exact update, which is faster there.
 Not a linearisation: the first-order Jacobian is far off for firm touches (a test shows it).
 
@@ -40,7 +40,6 @@ from pathlib import Path
 
 import numpy as np
 import scipy
-import scipy.sparse
 from pyeit.eit import protocol as pyeit_protocol
 from pyeit.eit.fem import EITForward, assemble, calculate_ke
 from pyeit.mesh import PyEITMesh
@@ -48,6 +47,8 @@ from pyeit.mesh import distmesh as pyeit_distmesh
 from pyeit.mesh import shape as pyeit_shape
 from pyeit.mesh.utils import check_order
 from scipy.linalg.lapack import dposv as lapack_dposv
+from scipy.linalg.lapack import dpotrf as lapack_dpotrf
+from scipy.linalg.lapack import dpotri as lapack_dpotri
 
 # The sheet's size and the fast method's version are part of the skin's description (bench.spec.sensors).
 from bench.spec.sensors import EXACT_METHOD, FAST_METHOD, SHEET_LENGTH_M, SHEET_WIDTH_M
@@ -69,7 +70,7 @@ DEFAULT_TARGET_ELEMENTS = 1750
 MESH_SEED = 20160  # assumption: any fixed seed; distmesh's random rejection step draws from numpy's global state
 _MESH_AREA_FACTOR = 2.2  # empirical: distmesh on this sheet gives ~ 2.2 * area / h0^2 triangles
 _MESH_FORMAT = 1  # bump when the meshing recipe changes, so cached meshes are rebuilt
-_SOLVER_FORMAT = 2  # bump when FastSolver's cached arrays change meaning (2: element gradients for the fast path)
+_SOLVER_FORMAT = 3  # bump when FastSolver's cached arrays change meaning (3: no element gradients)
 
 PYEIT_VERSION = _dist_version("pyeit")
 
@@ -352,101 +353,47 @@ class FullSolver:
         return np.asarray(self.forward.solve_eit(perm=perm), dtype=np.float64)
 
 
-try:  # the compiled kernels behind scipy.sparse's sparse @ dense, without building a matrix object per call
-    from scipy.sparse._sparsetools import csc_matvecs as _csc_matvecs
-    from scipy.sparse._sparsetools import csr_matvecs as _csr_matvecs
-except ImportError:  # pragma: no cover - older/newer scipy layouts; the public path below gives the same values
-    _csc_matvecs = _csr_matvecs = None
-
-
-def _public_product(matrix_class):
-    """out += A x_in for A = (ptr, ind, data) of shape (n_row, n_col) in matrix_class's layout, via scipy's
-    public API (the reference for the kernel path)."""
-
-    def product(n_row, n_col, n_vecs, ptr, ind, data, x_in, out) -> None:
-        out += matrix_class((data, ind, ptr), shape=(n_row, n_col)) @ x_in
-
-    return product
-
-
-def _kernel_product(kernel):
-    """The same product by scipy's compiled kernel on contiguous arrays (no matrix object per call)."""
-
-    def product(n_row, n_col, n_vecs, ptr, ind, data, x_in, out) -> None:
-        kernel(n_row, n_col, n_vecs, ptr, ind, data, x_in.reshape(-1), out.reshape(-1))
-
-    return product
-
-
-_scatter_public = _public_product(scipy.sparse.csc_array)  # CSC: scatter the touched columns
-_gather_public = _public_product(scipy.sparse.csr_array)  # CSR: gather the touched rows
-_scatter = _scatter_public if _csc_matvecs is None else _kernel_product(_csc_matvecs)
-_gather = _gather_public if _csr_matvecs is None else _kernel_product(_csr_matvecs)
-
-
-@dataclass(eq=False)
-class _Support:
-    """What the fast path needs of one touched element set: node maps, element gradients, Green's function blocks.
-
-    Built on first sight of an element set and kept in FastSolver's LRU cache (frames of one push repeat it). The
-    rim (nodes where the equivalent sources F^T y can be non-zero) also depends on which rises are equal, so the
-    G blocks are kept per rim pattern; everything here is a function of its key, so caching changes no output bit.
-    """
-
-    m: int  # touched nodes
-    always_rim: np.ndarray  # (m,) bool: a node with an untouched element, or an electrode (a current source)
-    incident: np.ndarray  # (3k,) touched element of each (node, element) incidence, grouped by node
-    starts: np.ndarray  # (m,) where each node's group starts in `incident`
-    ind: np.ndarray  # (6k,) touched-node index of each entry of the element-gradient rows (2k rows x 3)
-    grad: np.ndarray  # (6k,) element-gradient entries F[e, comp, vertex]
-    b: np.ndarray  # (2k, 15) gradients of the no-touch potentials U0 on the touched elements
-    nodes: np.ndarray  # (m,) touched nodes
-    blocks: dict[bytes, tuple[int, np.ndarray, np.ndarray, np.ndarray]] = field(default_factory=dict)
-    # rim mask bytes -> (g, ind_rim (6k,) rim index or g for interior nodes, G[touched, rim], G[rim, rim])
-
-
 class FastSolver:
-    """Fast forward model for local conductivity rises: a reduced polarisation solve on the touched elements.
+    """Fast forward model for local conductivity changes: the exact update, condensed onto the touch's outer rim.
 
-    Setting. With K0 pyEIT's stiffness matrix at the baseline sigma0 (reference node's row/column replaced by the
-    identity), G = K0^-1 and U0 = G B the no-touch node potentials of the 16 excitations, a touch raising the
-    conductivity of elements T by d_e = sigma_e - sigma0 > 0 changes the adjacent-pair voltages by
+    Setting. K0 is pyEIT's stiffness matrix at the baseline sigma0 (the reference node's row/column replaced by the
+    identity), G = K0^-1, U0 = G B the no-touch node potentials of the 16 excitations and Y[p] = G[e_p+1] - G[e_p]
+    the Green's function difference of adjacent pair p (reciprocity: U0[:, i] = -Y[i]^T). A touch sets the
+    conductivity of elements T to sigma_e, so K = K0 + dK, dK = sum_e (sigma_e - sigma0) Ke over T, and dK lives on
+    the touched nodes N.
 
-        dV[p, i] = b_p^T (D^-1 + Gamma)^-1 b_i,   b = F U0 on T,   Gamma = F G F^T,   D = diag(d),
+    Exact path (`delta_v_exact`): Woodbury's identity in node space, u = u0 - G[:, N] (I + dK G_NN)^-1 dK u0[N];
+    equals pyEIT's solve to rounding for any positive conductivities, at O(m^3) (m = |N|): ~0.05 ms for a
+    fingertip, 1.5-2 ms for three 40 mm contacts. Touches of at most EXACT_MAX_NODES nodes take it in `delta_v` too.
 
-    where F stacks the elements' gradient operators (Ke = F_e^T F_e, pyEIT's local stiffness) and p, i run over the
-    16 pairs / excitations (the pair p is excitation p's electrode pair, so the same b serves both: reciprocity).
-    j = (D^-1 + Gamma)^-1 b is the extra current density the touch induces, per element and excitation.
+    Fast path (`delta_v`, FAST_METHOD): the same update, exact too, with a smaller dense system. Split N into the
+    outer nodes O (a touched node with an untouched element, or a touched electrode, which carries a source) and
+    the inner nodes C (all their elements touched; the sheet's perimeter is no exception, its natural boundary
+    condition injects nothing away from the electrodes). Inner nodes couple only to N, so eliminating C (a Schur
+    complement, one per connected component of C: one per separate contact) leaves the rest of the sheet
+    unchanged except on O, where the condensed stiffness changes by the symmetric
 
-    Exact path (`delta_v_exact`): Woodbury's identity in node space, u = u0 - G[:, N] (I + dK G_NN)^-1 dK u0[N],
-    N the touched nodes; equals pyEIT's solve to rounding for any positive conductivities, at O(m^3) (m = |N|):
-    ~0.05 ms for a fingertip, 1.5-2 ms for three 40 mm contacts.
+        Delta = dK[O, O] - (K[O, C] K[C, C]^-1 K[C, O] - K0[O, C] K0[C, C]^-1 K0[C, O]),
 
-    Fast path (`delta_v`, FAST_METHOD): a Galerkin solve of the polarisation equation on the block Krylov space
-    span{y0, y1, y2}, y0 = C b, y_{l+1} = C (D^-1 + Gamma) y_l, with the Clausius-Mossotti preconditioner
-    C = (D^-1 + gamma)^-1, gamma = 1/(2 sigma0) (1/2: the depolarisation factor of a disc in 2-D, so C b is the
-    induced current of an isolated disc in a uniform field and Krylov corrects for edges, electrodes, rims and
-    neighbouring contacts). This is three steps of block preconditioned CG; the result is the block Gauss quadrature
-    dV = R^T H^-1 R, H and R block Hankel in the moments mu_s = y0^T C^-1 (C A)^s y0, s = 0..5, A = D^-1 + Gamma.
-    It costs three applications of Gamma, each a sparse scatter to the nodes, one product with G restricted to
-    touched x rim nodes (the equivalent sources F^T y vanish at nodes whose elements are all touched with equal
-    rises) and a sparse gather, plus (2k x 15)-sized moment products and a 45 x 45 Cholesky solve.
+    and Woodbury on O alone gives, with S = G[O, O]^-1 + Delta (SPD for any positive conductivities, being the
+    inverse of K^-1[O, O]),
 
-    Error bound. The Galerkin solution of this SPD problem is one-sided: 0 <= dV_fast <= dV_exact in Loewner order
-    (as 15 x 15 matrices over independent pairs/excitations; a test checks it), the gap being the energy of the
-    Galerkin error. The a-priori block-CG bound is, per excitation i, dV_exact[i, i] - dV_fast[i, i] <=
-    4 rho^6 dV_exact[i, i], rho = (sqrt(kappa) - 1) / (sqrt(kappa) + 1), kappa <= 2 + max(d) / sigma0: rigorous but
-    loose (~0.27 at saturation). Measured against pyEIT's full FEM over random touches of the issue's range (1-3
-    discs of radius 5-40 mm anywhere on the sheet, pressures from below detection to saturation, through the skin's
-    touch model; 800 seeded cases) ||dV_fast - dV_fem|| / ||dV_fem|| is at most 4.9e-3, median 1.3e-3 over the cases
-    that take the fast path (the others are exact); the tests hold it to 1e-2. Touches of at most EXACT_MAX_NODES
-    nodes, and any conductivity at or below the baseline, take the exact path, which is also faster there.
+        dV[p, i] = (Y[:, O] G[O, O]^-1 S^-1 Delta Y[:, O]^T)[p, i],
 
-    Cost (this machine, shared, one BLAS thread, median of many calls): a fingertip ~0.05 ms (exact path); three
-    saturated 40 mm contacts ~0.33-0.43 ms with the element set's data cached (consecutive frames of a push) and
-    ~0.55-0.6 ms cold, against 1.6-1.8 ms for the exact update (benchmarks/test_speed.py). The per-element-set index
-    maps and Green's function blocks are kept in a small LRU cache; every cached item is a function of its key (the
-    element set, and the rim pattern), so the cache changes no output bit.
+    an o x o Cholesky solve (o = |O|, ~90 for three 40 mm contacts, against m ~250). The elimination of C is cheap
+    because of the issue's observation: a node whose elements all share one conductivity c sigma0 keeps its
+    equation (its row and column of K are c times K0's). Such uniform nodes J_g (a contact's plateau; g a connected
+    group, one conductivity) are eliminated from K as c_g Sigma_g, Sigma_g = K0[X, J_g] K0[J_g, J_g]^-1 K0[J_g, X],
+    precomputed; only the few non-uniform inner nodes R (under a contact's sloping edge) are eliminated per frame,
+    an |R| x |R| solve per component (~20 here). The reference node is never treated as uniform (its row is the
+    identity). Nothing is approximated: the fast path equals the exact update to ~1e-13 relative (a test holds
+    it to 1e-9) and so pyEIT's FEM to rounding.
+
+    Cost (this machine, shared, median of many calls; benchmarks/test_speed.py): a fingertip ~0.05 ms (exact path);
+    three saturated 40 mm contacts see docs/speed.md, against 1.5-2 ms for the exact update. What depends only on
+    the element set (the split into O and C, G[O, O]^-1, index maps) is kept in a small LRU cache, and with it,
+    per pattern of uniform nodes, the Sigma_g blocks and the no-touch Schur term; every cached item is a function
+    of its key, so the cache changes no output bit.
     """
 
     EXACT_MAX_NODES = 60  # at or below this many touched nodes the exact Woodbury update is used (and is faster)
@@ -477,28 +424,18 @@ class FastSolver:
         self._U0 = arrays["U0"]  # (n, 16) no-touch node potentials per excitation
         self._Y = arrays["Y"]  # (16, n) G[el[p + 1]] - G[el[p]] for adjacent pair p
         self._ke = arrays["ke"]  # (n_elem, 3, 3) pyEIT local stiffness, reference row/column zeroed
-        self._grad = arrays["grad"]  # (n_elem, 2, 3) F_e with Ke = F_e^T F_e, reference column zeroed
-        self._b = arrays["b"]  # (n_elem, 2, 15) F_e U0 for the first 15 excitations (the 16th is minus their sum)
         self.ref_node = int(arrays["ref_node"])
         self.v0 = arrays["v0"]  # (208,) no-touch voltages
-        for array in (self._G, self._U0, self._Y, self._ke, self._grad, self._b, self.v0):
+        for array in (self._G, self._U0, self._Y, self._ke, self.v0):
             array.setflags(write=False)
         n = mesh.n_nodes
-        self._G_flat = self._G.reshape(-1)
+        self._k0 = _stiffness(self._elements, self._ke, n, self.baseline_conductivity, self.ref_node)
         self._degree = np.bincount(self._elements.reshape(-1), minlength=n)  # elements per node
-        self._ptr = np.arange(0, 6 * mesh.n_elements + 1, 3)  # CSR row pointers: 3 entries per gradient row
-        self._supports: OrderedDict[bytes, _Support] = OrderedDict()
-        # (208, 225): dV[pair, excitation] over the first 15 of each -> the 208 values (16th = minus the sum)
-        full = np.zeros((N_ELECTRODES, N_ELECTRODES, N_ELECTRODES - 1, N_ELECTRODES - 1))
-        eye = np.eye(N_ELECTRODES - 1)
-        full[:-1, :-1] = eye[:, None, :, None] * eye[None, :, None, :]
-        full[-1, :-1] = -full[:-1, :-1].sum(axis=0)
-        full[:, -1] = -full[:, :-1].sum(axis=1)
-        self._to_frame = np.ascontiguousarray(full[self._meas_pair, self._meas_exc].reshape(N_MEASUREMENTS, -1))
+        self._interfaces: OrderedDict[bytes, _Interface] = OrderedDict()
 
     def clear_support_cache(self) -> None:
         """Forget the per-element-set data of the fast path (outputs do not change; for cold-start timing)."""
-        self._supports.clear()
+        self._interfaces.clear()
 
     def _cache_key(self) -> str:
         """What the cached arrays depend on: format, fast method, mesh fingerprint, baseline conductivity, pyEIT."""
@@ -507,7 +444,7 @@ class FastSolver:
 
     def _load(self) -> dict[str, np.ndarray] | None:
         """Cached arrays if the file matches this mesh/baseline/pyEIT and has consistent shapes; else None."""
-        names = ("G", "U0", "Y", "ke", "grad", "b", "ref_node", "v0")
+        names = ("G", "U0", "Y", "ke", "ref_node", "v0")
         arrays = _load_npz(self.cache_path, self._cache_key(), names)
         if arrays is None:
             return None
@@ -517,8 +454,6 @@ class FastSolver:
             "U0": (n, N_ELECTRODES),
             "Y": (N_ELECTRODES, n),
             "ke": (n_elem, 3, 3),
-            "grad": (n_elem, 2, 3),
-            "b": (n_elem, 2, N_ELECTRODES - 1),
             "v0": (N_MEASUREMENTS,),
         }
         for name, shape in shapes.items():
@@ -551,11 +486,6 @@ class FastSolver:
         ke_ref = np.array(ke, dtype=np.float64)
         ke_ref[at_ref[:, :, None].repeat(3, axis=2)] = 0.0
         ke_ref[at_ref[:, None, :].repeat(3, axis=1)] = 0.0
-        grad = _element_gradients(np.asarray(pm.node, dtype=np.float64)[:, :2], np.asarray(pm.element))
-        grad[at_ref[:, None, :].repeat(2, axis=1)] = 0.0
-        if not np.allclose(np.einsum("eci,ecj->eij", grad, grad), ke_ref, rtol=1e-9, atol=1e-9 * np.abs(ke).max()):
-            raise RuntimeError("element gradients do not factor pyEIT's local stiffness")
-        b_elem = np.einsum("eci,eix->ecx", grad, u0[pm.element][:, :, : N_ELECTRODES - 1])
         v_pyeit = np.asarray(EITForward(pm, self.protocol).solve_eit(perm=perm), dtype=np.float64)
         if not np.allclose(v0, v_pyeit, rtol=0.0, atol=1e-10 * np.abs(v_pyeit).max()):
             raise RuntimeError("FastSolver's baseline does not reproduce pyEIT's solve_eit")
@@ -564,8 +494,6 @@ class FastSolver:
             "U0": u0,
             "Y": y,
             "ke": ke_ref,
-            "grad": grad,
-            "b": np.ascontiguousarray(b_elem),
             "ref_node": np.array(ref),
             "v0": v0,
         }
@@ -597,14 +525,9 @@ class FastSolver:
         idx, sigma = self._checked(elements, conductivity)
         if idx.size == 0:
             return np.zeros(N_MEASUREMENTS)
-        rise = sigma - self.baseline_conductivity
-        if rise.min() <= 0.0:
-            return self._exact(idx, sigma)
-        support = self._support(idx)
-        if support is None:
-            return self._exact(idx, sigma)
-        q = self._reduced_pairs(support, rise)
-        return self._exact(idx, sigma) if q is None else self._to_frame @ q.reshape(-1)
+        interface = self._interface(idx)
+        pairs = None if interface is None else self._condensed_pairs(interface, sigma)
+        return self._exact(idx, sigma) if pairs is None else pairs[self._meas_pair, self._meas_exc]
 
     def delta_v_exact(self, elements: np.ndarray, conductivity: np.ndarray) -> np.ndarray:
         """dV by the exact Woodbury update: equals FullSolver.solve(map) - FullSolver.solve(baseline) to rounding."""
@@ -631,102 +554,300 @@ class FastSolver:
         x = np.linalg.solve(system, dk @ self._U0[nodes])  # (m, 16) = (I + dK G_NN)^{-1} dK U0[N]
         return -(self._Y[:, nodes] @ x)  # (16 pairs, 16 excitations)
 
-    def _support(self, idx: np.ndarray) -> _Support | None:
-        """The support of a touched element set (LRU cache); None if it is small enough for the exact path."""
+    def _interface(self, idx: np.ndarray) -> _Interface | None:
+        """The condensation data of a touched element set (LRU cache); None if small enough for the exact path."""
         key = idx.tobytes()
-        support = self._supports.get(key)
-        if support is not None:
-            self._supports.move_to_end(key)
-            return support
-        tri = self._elements[idx]
-        touched = np.zeros(self.mesh.n_nodes, dtype=bool)
-        touched[tri] = True
-        nodes = np.flatnonzero(touched)
-        if nodes.size <= self.EXACT_MAX_NODES:
+        iface = self._interfaces.get(key)
+        if iface is not None:
+            self._interfaces.move_to_end(key)
+            return iface
+        iface = _build_interface(self, idx)
+        if iface is None:
             return None
-        lut = np.empty(self.mesh.n_nodes, dtype=np.intp)
-        lut[nodes] = np.arange(nodes.size)
-        flat = lut[tri].reshape(-1)
-        count = np.bincount(flat, minlength=nodes.size)
-        order = np.argsort(flat, kind="stable")
-        support = _Support(
-            m=nodes.size,
-            always_rim=(count < self._degree[nodes]) | (nodes < N_ELECTRODES),
-            incident=order // 3,
-            starts=np.r_[0, np.cumsum(count)[:-1]],
-            ind=np.repeat(flat.reshape(-1, 3), 2, axis=0).reshape(-1),
-            grad=self._grad[idx].reshape(-1),
-            b=self._b[idx].reshape(2 * idx.size, N_ELECTRODES - 1),
-            nodes=nodes,
-        )
-        self._supports[key] = support
-        if len(self._supports) > self.SUPPORT_CACHE_SIZE:
-            self._supports.popitem(last=False)
-        return support
+        self._interfaces[key] = iface
+        if len(self._interfaces) > self.SUPPORT_CACHE_SIZE:
+            self._interfaces.popitem(last=False)
+        return iface
 
-    def _rim_blocks(self, s: _Support, rise: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
-        """(g, rim index map, G[touched, rim], G[rim, rim]) for these rises: an interior node has all its elements
-        touched with exactly equal rises (F^T y vanishes there), any other node is on the rim."""
-        around = rise[s.incident]  # rises of each node's elements, node by node
-        rim = s.always_rim | (np.maximum.reduceat(around, s.starts) != np.minimum.reduceat(around, s.starts))
-        key = rim.tobytes()
-        blocks = s.blocks.get(key)
-        if blocks is None:
-            rim_local = np.flatnonzero(rim)
-            g = rim_local.size
-            rim_index = np.full(s.m, g, dtype=np.intp)
-            rim_index[rim_local] = np.arange(g)
-            g_nr = self._G_flat.take(np.add.outer(s.nodes * self.mesh.n_nodes, s.nodes[rim_local]))
-            blocks = (g, rim_index[s.ind], g_nr, np.ascontiguousarray(g_nr[rim_local]))
-            if len(s.blocks) >= 4:  # rim patterns of one element set: usually one
-                s.blocks.pop(next(iter(s.blocks)))
-            s.blocks[key] = blocks
-        return blocks
-
-    def _reduced_pairs(self, s: _Support, rise: np.ndarray) -> np.ndarray | None:
-        """(15 pairs, 15 excitations) dV by the fast path (class docstring) for rises > 0 (the 16th of each is minus
-        the sum of the others); None if its small system is not positive definite."""
-        g, ind_rim, g_nr, g_rr = self._rim_blocks(s, rise)
-        k2, r, m = 2 * rise.size, N_ELECTRODES - 1, s.m
-        ptr = self._ptr[: 3 * k2 + 1]
-        d = np.repeat(rise, 2)[:, None]
-        gamma = _CM_DEPOLARISATION / self.baseline_conductivity  # Gamma's local part in a sheet of sigma0
-        c = d / (1.0 + gamma * d)  # Clausius-Mossotti: (D^-1 + gamma)^-1
-        e = c / d  # C D^-1
-        grad_c = s.grad * np.repeat(c[:, 0], 3)  # rows of C F: the gather adds C Gamma y directly
-        y = np.empty((3, k2, r))
-        np.multiply(c, s.b, out=y[0])
-        x = np.zeros((3, g + 1, r))  # equivalent sources F^T y_l on the rim (row g: interior nodes, zero)
-        t = np.empty((m, r))
-        for step in range(2):
-            _scatter(g + 1, k2, r, ptr, ind_rim, s.grad, y[step], x[step])
-            np.matmul(g_nr, x[step, :g], out=t)  # potentials G F^T y_l on the touched nodes
-            np.multiply(e, y[step], out=y[step + 1])
-            _gather(k2, m, r, ptr, s.ind, grad_c, t, y[step + 1])  # y_{l+1} = C (D^-1 y_l + Gamma y_l)
-        _scatter(g + 1, k2, r, ptr, ind_rim, s.grad, y[2], x[2])
-        x2 = x[2, :g]
-        y2c = y[2] / c
-        moments = np.empty((6, r, r))
-        np.matmul(s.b.T, y, out=moments[:3])  # mu_l = y0^T C^-1 y_l = b^T y_l
-        np.matmul(y2c.T, y[1:], out=moments[3:5])  # mu_3 = y2^T C^-1 y1, mu_4 = y2^T C^-1 y2
-        # mu_5 = y2^T (D^-1 + Gamma) y2, with D^-1 = C^-1 - gamma
-        moments[5] = moments[4] - gamma * (y[2].T @ y[2]) + x2.T @ (g_rr @ x2)
-        hankel = moments[_HANKEL].transpose(0, 2, 1, 3).reshape(3 * r, 3 * r)  # dposv reads its upper triangle
-        rhs = moments[:3].transpose(0, 2, 1).reshape(3 * r, r)  # Y^T b, blocks y_l^T b = mu_l^T
-        hankel.flat[:: 3 * r + 1] *= 1.0 + 1e-12  # a relative ridge: the Krylov blocks can be (nearly) dependent
-        _, z, info = lapack_dposv(hankel, rhs)
+    def _condensed_pairs(self, f: _Interface, sigma: np.ndarray) -> np.ndarray | None:
+        """(16 pairs, 16 excitations) dV by interface condensation (class docstring): exact; None if a small SPD
+        system failed to factor (the caller then takes the node-space Woodbury update)."""
+        around = sigma[f.incident]  # conductivities of each inner node's elements, node by node
+        uniform = np.maximum.reduceat(around, f.starts) == np.minimum.reduceat(around, f.starts)
+        uniform &= f.may_be_uniform
+        key = uniform.tobytes()
+        split = f.splits.get(key)
+        if split is None:
+            split = _build_split(self, f, uniform)
+            if len(f.splits) >= 4:  # patterns of equal conductivities of one element set: usually one
+                f.splits.pop(next(iter(f.splits)))
+            f.splits[key] = split
+        buffer = np.bincount(split.flat, weights=np.repeat(sigma, 9) * f.ke, minlength=split.size)
+        if split.ref_slot >= 0:
+            buffer[split.ref_slot] = 1.0  # pyEIT's reference row/column: the identity, whatever the conductivity
+        o = f.o
+        # Delta = dK[O, O] - sum_C (Schur_C(K) - Schur_C(K0)), dK[O, O] = K_touched[O, O] - sigma0 K0_touched[O, O]
+        delta = buffer[split.off_d : split.off_d + o * o].reshape(o, o) - self.baseline_conductivity * f.k0_oo
+        delta += split.schur0
+        flat_delta = delta.reshape(-1)
+        scale = sigma[split.representatives] / self.baseline_conductivity  # c_g of each uniform group
+        for r, q, off_a, off_b, g0, g1, sig_ii, sig_io, sig_oo, targets in split.components:
+            c = scale[g0:g1]
+            schur = (c @ sig_oo).reshape(q, q)  # sum_g c_g Sigma_g[O_C, O_C] (zero without uniform groups)
+            if r:
+                a = buffer[off_a : off_a + r * r] - c @ sig_ii  # K[R, R] - sum_g c_g Sigma_g[R, R]
+                b = (buffer[off_b : off_b + r * q] - c @ sig_io).reshape(r, q)
+                _, x, info = lapack_dposv(a.reshape(r, r), b, overwrite_a=1)
+                if info != 0:
+                    return None
+                schur += b.T @ x
+            flat_delta[targets] -= schur.reshape(-1)
+        rhs = delta @ f.y_o.T  # Delta Y_O^T (o, 16)
+        system = f.g_oo_inv + delta  # G_OO^-1 + Delta: SPD for any positive conductivities
+        _, x, info = lapack_dposv(system.T, rhs, overwrite_a=1, overwrite_b=1)
         if info != 0:
             return None
-        return rhs.T @ z
+        return f.y_tilde @ x
 
 
-_CM_DEPOLARISATION = 0.5  # depolarisation factor of a disc in 2-D, the preconditioner's local model
-_HANKEL = np.array([[1, 2, 3], [2, 3, 4], [3, 4, 5]])  # block Hankel H[a, b] = mu_{a + b + 1}
+@dataclass(eq=False)
+class _Split:
+    """The per-frame layout for one pattern of uniform inner nodes (those whose elements share one conductivity).
+
+    Per inner component C: its non-uniform inner nodes R_C, and per group g (connected uniform nodes J_g, one
+    conductivity c_g sigma0 around them all) Sigma_g = K0[X, J_g] K0[J_g, J_g]^-1 K0[J_g, X] over X = R_C + O_C,
+    so that eliminating J_g from K is c_g Sigma_g (K's rows and columns at J_g are K0's times c_g)."""
+
+    size: int  # length of the per-frame buffer
+    flat: np.ndarray  # (9k,) buffer slot of each touched element's stiffness entry (last slot: unused)
+    ref_slot: int  # buffer slot of the reference node's diagonal if it is in some R_C, else -1
+    off_d: int  # where the (o, o) block K_touched[O, O] starts
+    representatives: np.ndarray  # (n_groups,) one touched element around each group's nodes
+    schur0: np.ndarray  # (o, o) sum over components C of K0[O, C] K0[C, C]^-1 K0[C, O], by the same elimination
+    components: list[tuple]  # per component: r, q, offsets of K[R, R] and K[R, O_C], group range, Sigma blocks
 
 
-def _element_gradients(nodes: np.ndarray, elements: np.ndarray) -> np.ndarray:
-    """(n_elem, 2, 3) F_e with F_e^T F_e = pyEIT's local stiffness s s^T / (4 area), s the opposite edges."""
-    xy = nodes[elements]  # (n_elem, 3, 2)
-    s = xy[:, [2, 0, 1]] - xy[:, [1, 2, 0]]
-    area = 0.5 * (s[:, 0, 0] * s[:, 1, 1] - s[:, 0, 1] * s[:, 1, 0])
-    return np.transpose(s, (0, 2, 1)) / np.sqrt(4.0 * area)[:, None, None]
+@dataclass(eq=False)
+class _Interface:
+    """What the interface condensation needs of one touched element set (FastSolver's docstring).
+
+    Built on first sight of an element set and kept in FastSolver's LRU cache (frames of one push repeat it), with
+    the per-frame layouts of the patterns of equal conductivities seen; everything here is a function of its key,
+    so caching changes no output bit."""
+
+    tri: np.ndarray  # (k, 3) the touched elements' nodes
+    ke: np.ndarray  # (9k,) touched elements' local stiffness at unit conductivity (reference row/column zeroed)
+    rows: np.ndarray  # (9k,) node of each entry's row
+    cols: np.ndarray  # (9k,) node of each entry's column
+    outer: np.ndarray  # (o,) outer nodes O: touched nodes with an untouched element, and touched electrodes
+    o: int
+    pos_o: np.ndarray  # (n,) position of a node in O, -1 elsewhere
+    inner: np.ndarray  # (t,) the other touched nodes, grouped by component
+    comp_of: np.ndarray  # (n,) component of an inner node, -1 elsewhere
+    comp_nodes: list[np.ndarray]  # per component: its inner nodes
+    coupled: list[np.ndarray]  # per component C: O_C, positions in O of the outer nodes coupled to C
+    coupling: np.ndarray  # sorted C * o + position of each (component, coupled outer node) pair
+    q_starts: np.ndarray  # (n_comp,) where each component's pairs start in `coupling`
+    targets: list[np.ndarray]  # per component: flat indices of O_C x O_C in an (o, o) matrix
+    incident: np.ndarray  # touched element (index into idx) of each (inner node, element) incidence, by node
+    starts: np.ndarray  # (t,) where each inner node's group starts in `incident`
+    may_be_uniform: np.ndarray  # (t,) False for the reference node (its row is the identity, never scaled)
+    k0_oo: np.ndarray  # (o, o) the touched elements' part of K0[O, O] over sigma0
+    g_oo_inv: np.ndarray  # (o, o) G[O, O]^-1: the untouched sheet seen from O
+    y_o: np.ndarray  # (16, o) Y[:, O]
+    y_tilde: np.ndarray  # (16, o) Y[:, O] G[O, O]^-1
+    splits: dict[bytes, _Split] = field(default_factory=dict)
+
+
+def _build_interface(solver: FastSolver, idx: np.ndarray) -> _Interface | None:
+    """The interface data of the distinct touched elements idx; None if they touch at most EXACT_MAX_NODES nodes."""
+    n = solver.mesh.n_nodes
+    tri = solver._elements[idx]
+    k = idx.size
+    count = np.bincount(tri.reshape(-1), minlength=n)
+    nodes = np.flatnonzero(count)
+    if nodes.size <= solver.EXACT_MAX_NODES:
+        return None
+    is_outer = (count[nodes] < solver._degree[nodes]) | (nodes < N_ELECTRODES)
+    outer, inner = nodes[is_outer], nodes[~is_outer]
+    o = outer.size
+    pos_o = np.full(n, -1, dtype=np.intp)
+    pos_o[outer] = np.arange(o)
+    rows = np.broadcast_to(tri[:, :, None], (k, 3, 3)).reshape(-1)
+    cols = np.broadcast_to(tri[:, None, :], (k, 3, 3)).reshape(-1)
+    comp_of = np.full(n, -1, dtype=np.intp)
+    if inner.size:
+        n_comp, label = _components(n, inner, tri)
+        inner = inner[np.argsort(label, kind="stable")]
+        comp_of[inner] = np.sort(label)
+    else:
+        n_comp = 0
+    ca = comp_of[rows]
+    inner_outer = (ca >= 0) & (pos_o[cols] >= 0)
+    coupling = np.unique(ca[inner_outer] * o + pos_o[cols[inner_outer]])  # (component, outer position) pairs
+    comp_nodes = [inner[comp_of[inner] == c] for c in range(n_comp)]
+    coupled = [coupling[coupling // o == c] % o for c in range(n_comp)]
+    targets = [(q[:, None] * o + q[None, :]).reshape(-1) for q in coupled]
+    both_outer = (pos_o[rows] >= 0) & (pos_o[cols] >= 0)
+    ke = np.ascontiguousarray(solver._ke[idx].reshape(-1))
+    k0_oo = np.bincount(
+        pos_o[rows[both_outer]] * o + pos_o[cols[both_outer]], weights=ke[both_outer], minlength=o * o
+    ).reshape(o, o)
+    lut = np.full(n, -1, dtype=np.intp)
+    lut[inner] = np.arange(inner.size)
+    flat = lut[tri].reshape(-1)
+    incidence = np.flatnonzero(flat >= 0)
+    order = np.argsort(flat[incidence], kind="stable")
+    per_node = np.bincount(flat[incidence], minlength=inner.size)
+    g_oo_inv = _spd_inverse(solver._G[np.ix_(outer, outer)])
+    y_o = np.ascontiguousarray(solver._Y[:, outer])
+    return _Interface(
+        tri=tri,
+        ke=ke,
+        rows=rows,
+        cols=cols,
+        outer=outer,
+        o=o,
+        pos_o=pos_o,
+        inner=inner,
+        comp_of=comp_of,
+        comp_nodes=comp_nodes,
+        coupled=coupled,
+        coupling=coupling,
+        q_starts=np.r_[0, np.cumsum([q.size for q in coupled])[:-1]].astype(np.intp),
+        targets=targets,
+        incident=incidence[order] // 3,
+        starts=np.r_[0, np.cumsum(per_node)[:-1]],
+        may_be_uniform=inner != solver.ref_node,
+        k0_oo=k0_oo,
+        g_oo_inv=g_oo_inv,
+        y_o=y_o,
+        y_tilde=y_o @ g_oo_inv,
+    )
+
+
+def _components(n: int, nodes: np.ndarray, tri: np.ndarray) -> tuple[int, np.ndarray]:
+    """(count, label per node) of the connected components of nodes joined by the triangles' edges between them;
+    labels number the components in the order of their smallest node (min-label propagation, pointer jumping)."""
+    local = np.full(n, -1, dtype=np.intp)
+    local[nodes] = np.arange(nodes.size)
+    edges = local[tri[:, [[0, 1], [1, 2], [2, 0]]].reshape(-1, 2)]
+    edges = edges[(edges >= 0).all(axis=1)]
+    ends, other = np.concatenate([edges[:, 0], edges[:, 1]]), np.concatenate([edges[:, 1], edges[:, 0]])
+    label = np.arange(nodes.size)
+    while True:
+        new = label.copy()
+        np.minimum.at(new, ends, label[other])
+        new = new[new]
+        if np.array_equal(new, label):
+            break
+        label = new
+    roots, label = np.unique(label, return_inverse=True)
+    return roots.size, label
+
+
+def _build_split(solver: FastSolver, f: _Interface, uniform: np.ndarray) -> _Split:
+    """The per-frame layout of f for one pattern of uniform inner nodes (`uniform`, aligned with f.inner)."""
+    n = solver.mesh.n_nodes
+    k0 = solver._k0
+    o = f.o
+    n_comp = len(f.comp_nodes)
+    uniform_nodes = f.inner[uniform]
+    group_of = np.full(n, -1, dtype=np.intp)
+    group_ranges = np.zeros(n_comp + 1, dtype=np.intp)
+    representatives = np.zeros(0, dtype=np.intp)
+    if uniform_nodes.size:
+        n_groups, label = _components(n, uniform_nodes, f.tri)
+        _, first_node = np.unique(label, return_index=True)
+        group_comp = f.comp_of[uniform_nodes[first_node]]
+        renumber = np.empty(n_groups, dtype=np.intp)
+        renumber[np.argsort(group_comp, kind="stable")] = np.arange(n_groups)
+        group_of[uniform_nodes] = renumber[label]
+        group_ranges[1:] = np.cumsum(np.bincount(group_comp, minlength=n_comp))
+        corner_group = group_of[f.tri.reshape(-1)]
+        hits = np.flatnonzero(corner_group >= 0)
+        _, first_hit = np.unique(corner_group[hits], return_index=True)
+        representatives = hits[first_hit] // 3  # a touched element around each group (all share its conductivity)
+    pos_r = np.full(n, -1, dtype=np.intp)
+    r_nodes = [t_nodes[group_of[t_nodes] < 0] for t_nodes in f.comp_nodes]
+    for nodes_r in r_nodes:
+        pos_r[nodes_r] = np.arange(nodes_r.size)
+    r_sizes = np.array([nodes_r.size for nodes_r in r_nodes], dtype=np.intp)
+    q_sizes = np.array([q.size for q in f.coupled], dtype=np.intp)
+    offsets = np.r_[0, np.cumsum(np.stack([r_sizes * r_sizes, r_sizes * q_sizes], axis=1).reshape(-1))]
+    off_a, off_b, off_d = offsets[0:-1:2], offsets[1::2], int(offsets[-1])
+    size = off_d + o * o + 1
+    rows, cols = f.rows, f.cols
+    flat = np.full(rows.size, size - 1, dtype=np.intp)  # J entries and O-R entries: the unused last slot
+    pr, pc, c = pos_r[rows], pos_r[cols], f.comp_of[rows]
+    both_r = (pr >= 0) & (pc >= 0)
+    flat[both_r] = off_a[c[both_r]] + pr[both_r] * r_sizes[c[both_r]] + pc[both_r]
+    r_o = (pr >= 0) & (f.pos_o[cols] >= 0)
+    cc = c[r_o]
+    q = np.searchsorted(f.coupling, cc * o + f.pos_o[cols[r_o]]) - f.q_starts[cc]
+    flat[r_o] = off_b[cc] + pr[r_o] * q_sizes[cc] + q
+    both_o = (f.pos_o[rows] >= 0) & (f.pos_o[cols] >= 0)
+    flat[both_o] = off_d + f.pos_o[rows[both_o]] * o + f.pos_o[cols[both_o]]
+    ref = solver.ref_node
+    ref_slot = -1
+    if pos_r[ref] >= 0:
+        ref_slot = int(off_a[f.comp_of[ref]] + pos_r[ref] * (r_sizes[f.comp_of[ref]] + 1))
+    components = []
+    schur0 = np.zeros(o * o)
+    for comp in range(n_comp):
+        r, q_c = int(r_sizes[comp]), int(q_sizes[comp])
+        x_nodes = np.concatenate([r_nodes[comp], f.outer[f.coupled[comp]]])
+        g0, g1 = int(group_ranges[comp]), int(group_ranges[comp + 1])
+        sigma_blocks = np.zeros((g1 - g0, r + q_c, r + q_c))
+        for g in range(g0, g1):
+            j_nodes = np.flatnonzero(group_of == g)
+            k0_jx = k0[np.ix_(j_nodes, x_nodes)]
+            _, x0, info = lapack_dposv(k0[np.ix_(j_nodes, j_nodes)], k0_jx)
+            if info != 0:
+                raise RuntimeError("the no-touch stiffness of a uniform group is not positive definite")
+            sigma_blocks[g - g0] = k0_jx.T @ x0
+        # K0's elimination of C the same way (J_g first, then R), for Delta's no-touch term
+        total = sigma_blocks.sum(axis=0)
+        b0 = k0[np.ix_(r_nodes[comp], x_nodes[r:])] - total[:r, r:]
+        schur0_c = total[r:, r:]
+        if r:
+            _, x0, info = lapack_dposv(k0[np.ix_(r_nodes[comp], r_nodes[comp])] - total[:r, :r], b0)
+            if info != 0:
+                raise RuntimeError("the no-touch stiffness of an inner component is not positive definite")
+            schur0_c = schur0_c + b0.T @ x0
+        schur0[f.targets[comp]] += schur0_c.reshape(-1)
+        blocks = [sigma_blocks[:, :r, :r], sigma_blocks[:, :r, r:], sigma_blocks[:, r:, r:]]
+        flat_blocks = [
+            np.ascontiguousarray(block.reshape(g1 - g0, block.shape[1] * block.shape[2])) for block in blocks
+        ]
+        components.append((r, q_c, int(off_a[comp]), int(off_b[comp]), g0, g1, *flat_blocks, f.targets[comp]))
+    return _Split(
+        size=size,
+        flat=flat,
+        ref_slot=ref_slot,
+        off_d=off_d,
+        representatives=representatives,
+        schur0=schur0.reshape(o, o),
+        components=components,
+    )
+
+
+def _spd_inverse(matrix: np.ndarray) -> np.ndarray:
+    """The inverse of a symmetric positive definite matrix by Cholesky (LAPACK dpotrf + dpotri), symmetric."""
+    factor, info = lapack_dpotrf(matrix)
+    if info == 0:
+        inverse, info = lapack_dpotri(factor)
+    if info != 0:
+        raise RuntimeError("a Green's function block is not positive definite")
+    upper = np.triu(inverse)
+    return upper + np.triu(upper, 1).T
+
+
+def _stiffness(elements: np.ndarray, ke: np.ndarray, n: int, sigma0: float, ref_node: int) -> np.ndarray:
+    """(n, n) dense K0 as pyEIT assembles it at sigma0 (ke with the reference row/column zeroed; identity there)."""
+    k0 = np.bincount(
+        (elements[:, :, None] * n + elements[:, None, :]).reshape(-1), weights=sigma0 * ke.reshape(-1), minlength=n * n
+    ).reshape(n, n)
+    k0[ref_node, ref_node] = 1.0
+    k0.setflags(write=False)
+    return k0

@@ -29,8 +29,8 @@ SHEET_LENGTH_M = 0.32
 SHEET_WIDTH_M = 0.25
 # What the EIT forward model computes (bench.sensors.eit_forward); part of every cache key that depends on its
 # frames (the solver's precomputation, the skin profile's fingerprint, so trained models). Bump when the fast
-# path's method or parameters change (Krylov steps, preconditioner, exact-path threshold).
-FAST_METHOD = "polarization-krylov-3/cm-0.5/exact-le-60-nodes/v1"
+# path's method or parameters change (the condensation, the exact-path threshold).
+FAST_METHOD = "interface-condensation-exact/woodbury-le-60-nodes/v1"
 EXACT_METHOD = "woodbury-exact/v1"  # FastSolver.delta_v_exact
 DEFAULT = "default"  # every sensor's alias of its default preset
 
