@@ -115,6 +115,66 @@ def test_lms_error_falls_during_training():
     assert lms.partial_fit(x, d) is lms
 
 
+def _plain_som_pass(som: KohonenSOM, X: np.ndarray) -> None:
+    """The oracle: eq. (4) sample by sample with fresh arrays, as the map was first written (its bits are the
+    default model's)."""
+    total = max(som._total_steps, 1)
+    start_radius = som.radius if som.radius is not None else max(som.n_rows, som.n_cols) / 2.0
+    w, grid = som.weights_, som.grid_
+    w_sq = np.einsum("ij,ij->i", w, w)
+    for x in X:
+        progress = min(som.n_seen_ / total, 1.0)
+        eps = som.learning_rate * (som.final_learning_rate / som.learning_rate) ** progress
+        sigma = start_radius * (som.final_radius / start_radius) ** progress
+        winner = int(np.argmin(w_sq - 2.0 * (w @ x)))
+        h = np.exp(-np.sum((grid - grid[winner]) ** 2, axis=1) / (2.0 * sigma * sigma))
+        near = np.flatnonzero(h > 1e-4)
+        if near.size == len(w):
+            w += (eps * h)[:, None] * (x - w)
+            w_sq = np.einsum("ij,ij->i", w, w)
+        else:
+            moved = w[near] + (eps * h[near])[:, None] * (x - w[near])
+            w[near] = moved
+            w_sq[near] = np.einsum("ij,ij->i", moved, moved)
+        som.n_seen_ += 1
+
+
+def test_the_som_fit_is_the_plain_eq_4_loop_bit_for_bit():
+    """The fast pass (one slice of rows, in-place buffers) changes no bit of the plain per-sample rule, from the
+    wide neighbourhoods at the start (every neuron moves) to the narrow ones at the end (a few rows move)."""
+    rng = np.random.default_rng(7)
+    x = rng.normal(size=(1500, 12))
+    fast = KohonenSOM(6, 5, n_epochs=2, max_samples=700, random_state=3).fit(x)
+    plain = KohonenSOM(6, 5, n_epochs=2, max_samples=700, random_state=3)
+    draws = plain._initialise(x)
+    plain._total_steps = 2 * 700
+    for _ in range(2):
+        _plain_som_pass(plain, x[draws.permutation(len(x))[:700]])
+    np.testing.assert_array_equal(fast.weights_, plain.weights_)
+    assert fast.n_seen_ == plain.n_seen_ == 1400
+    d2 = np.einsum("ij,ij->i", x, x)[:, None] - 2.0 * x @ fast.weights_.T + np.einsum("ij,ij->i", *[fast.weights_] * 2)
+    np.testing.assert_array_equal(fast.distances(x), np.sqrt(np.maximum(d2, 0.0)))  # eq. (3), the same bits
+    order = np.argsort(fast.distances(x), axis=1)
+    apart = np.max(np.abs(fast.grid_[order[:, 0]] - fast.grid_[order[:, 1]]), axis=1) > 1.0
+    assert fast.topographic_error(x) == float(np.mean(apart))
+
+
+def test_the_lms_fit_is_the_plain_eq_6_loop_bit_for_bit():
+    """The fast pass (norms once, in-place buffers) changes no bit of the plain Widrow-Hoff loop."""
+    rng = np.random.default_rng(8)
+    x = rng.uniform(0, 1, (800, 30))
+    d = np.maximum(x @ rng.normal(size=(30, 4)), 0.0)
+    fast = LMSNeurons(n_epochs=3, random_state=2).fit(x, d)
+    w, draws, rate, errors = np.zeros((30, 4)), np.random.default_rng(2), fast.learning_rate, []
+    for _ in range(3):
+        for i in draws.permutation(len(x)):
+            w += (rate / (x[i] @ x[i] + 1e-12)) * np.outer(x[i], d[i] - x[i] @ w)
+        errors.append(float(np.sqrt(np.mean((x @ w - d) ** 2))))
+        rate *= fast.decay
+    np.testing.assert_array_equal(fast.weights_, w)
+    assert fast.errors_ == errors
+
+
 def test_torque_channels_split_signs():
     np.testing.assert_allclose(torque_channels(np.array([[3.0, -1.5]])), [[0.2, 0.0, 0.0, 0.1]])
 

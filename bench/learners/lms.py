@@ -27,10 +27,11 @@ class LMSNeurons:
         X, D = np.asarray(X, dtype=float), np.asarray(D, dtype=float)
         self._initialise(X, D)
         rng = np.random.default_rng(self.random_state)
+        energy = _energies(X)
         rate = self.learning_rate
         for _ in range(self.n_epochs):
             order = rng.permutation(len(X))
-            self._partial_fit(X[order], D[order], rate)
+            self._online_pass(X, D, order, rate / (energy[order] + 1e-12))
             self.errors_.append(float(np.sqrt(np.mean((self.predict(X) - D) ** 2))))
             rate *= self.decay
         return self
@@ -40,19 +41,33 @@ class LMSNeurons:
         X, D = np.asarray(X, dtype=float), np.asarray(D, dtype=float)
         if not hasattr(self, "weights_"):
             self._initialise(X, D)
-        self._partial_fit(X, D, self.learning_rate)
+        self._online_pass(X, D, np.arange(len(X)), self.learning_rate / (_energies(X) + 1e-12))
         return self
 
     def _initialise(self, X: np.ndarray, D: np.ndarray) -> None:
         self.weights_ = np.zeros((X.shape[1], D.shape[1]))
         self.errors_: list[float] = []
 
-    def _partial_fit(self, X: np.ndarray, D: np.ndarray, rate: float) -> None:
+    def _online_pass(self, X: np.ndarray, D: np.ndarray, order: np.ndarray, steps: np.ndarray) -> None:
+        """Eq. (6) for the samples X[order], one after the other: W += step (D - X W) outer X, with step the
+        normalised rate of each (NLMS: stable for any input scale; rate in (0, 2)). Preallocated buffers, the
+        same arithmetic as the plain rule, so the same weights bit for bit (the oracle is in tests/test_skin.py)."""
         w = self.weights_
-        for x, d in zip(X, D, strict=True):
-            # Normalised step (NLMS): stable for any input scale; rate in (0, 2).
-            w += (rate / (x @ x + 1e-12)) * np.outer(x, d - x @ w)
+        prediction, error = np.empty(w.shape[1]), np.empty(w.shape[1])
+        update = np.empty_like(w)
+        columns = X[:, :, None]  # each sample as a column, for the outer product x e^T
+        for i, step in zip(order.tolist(), steps.tolist(), strict=True):
+            np.matmul(X[i], w, out=prediction)
+            np.subtract(D[i], prediction, out=error)
+            np.multiply(columns[i], error, out=update)
+            update *= step
+            w += update
 
     def predict(self, X: np.ndarray) -> np.ndarray:
         """Eq. (7): outputs Y = X W, (n_samples, n_outputs)."""
         return np.atleast_2d(np.asarray(X, dtype=float)) @ self.weights_
+
+
+def _energies(X: np.ndarray) -> np.ndarray:
+    """||x||^2 of each sample, eq. (6)'s normaliser: the same dot product per sample as the plain rule takes."""
+    return np.array([x @ x for x in X])

@@ -25,7 +25,7 @@ from bench.controllers.position import PositionController
 from bench.episode.run import simulate
 from bench.episode.seeds import training_branch
 from bench.learners.lms import LMSNeurons
-from bench.learners.som import KohonenSOM
+from bench.learners.som import KohonenSOM, outputs
 from bench.sensors.contact import sheet_of
 from bench.sensors.eit_skin import skin_model_for
 from bench.skin.model import NeuralSkinModel, frame_rms, torque_channels
@@ -234,9 +234,11 @@ def fit_model(
     scale = float(np.sqrt(np.mean(dv[touched] ** 2)))
     x = dv[touched] / scale
     som = KohonenSOM(16, 16, n_epochs=config.som_epochs, random_state=config.seed).fit(x)
+    distances = som.distances(x)  # once, for the map's errors and then, in place, the LMS inputs (eq. 5)
+    quantization_error, topographic_error = som.quantization_error(x, distances), som.topographic_error(x, distances)
     target_tau = recording.tau_true_nm if config.torque_source == "true" else recording.tau_meas_nm
     lms = LMSNeurons(n_epochs=config.lms_epochs, random_state=config.seed).fit(
-        som.transform(x), torque_channels(target_tau[touched])
+        outputs(distances, out=distances), torque_channels(target_tau[touched])
     )
     metadata = {
         "skin_profile": profile.model_dump(mode="json"),
@@ -245,8 +247,8 @@ def fit_model(
         "ablation": config.torque_source != "jaco",
         "frames": len(recording.frames_v),
         "touched_frames": int(touched.sum()),
-        "som_quantization_error": som.quantization_error(x),
-        "som_topographic_error": som.topographic_error(x),
+        "som_quantization_error": quantization_error,
+        "som_topographic_error": topographic_error,
         "lms_rms_error_by_epoch": list(lms.errors_),
         "versions": {"touchbench": __version__, "numpy": np.__version__, "pyeit": version("pyeit")},
     }
