@@ -53,13 +53,13 @@ class LMSNeurons:
         normalised rate of each (NLMS: stable for any input scale; rate in (0, 2)). Preallocated buffers, the
         same arithmetic as the plain rule, so the same weights bit for bit (the oracle is in tests/test_skin.py)."""
         w = self.weights_
-        prediction, error = np.empty(w.shape[1]), np.empty(w.shape[1])
+        prediction, error = np.empty(w.shape[1]), np.empty((1, w.shape[1]))
         update = np.empty_like(w)
-        columns = X[:, :, None]  # each sample as a column, for the outer product x e^T
+        columns = X[:, :, None]  # each sample as a column: x e^T is a product over a length-1 axis, no sum
         for i, step in zip(order.tolist(), steps.tolist(), strict=True):
-            np.matmul(X[i], w, out=prediction)
-            np.subtract(D[i], prediction, out=error)
-            np.multiply(columns[i], error, out=update)
+            np.dot(X[i], w, out=prediction)
+            np.subtract(D[i], prediction, out=error[0])
+            np.dot(columns[i], error, out=update)  # the outer product x e^T: each entry the one product x_i e_j
             update *= step
             w += update
 

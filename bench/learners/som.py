@@ -90,7 +90,7 @@ class KohonenSOM:
             eps = rate * rate_ratio**progress
             sigma = start_radius * radius_ratio**progress
             # eq. (3): the winner minimises |w|^2 - 2 w.x
-            np.matmul(w, x, out=scores)
+            np.dot(w, x, out=scores)
             scores *= 2.0
             np.subtract(w_sq, scores, out=scores)
             winner = int(scores.argmin())
