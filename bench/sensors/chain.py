@@ -90,14 +90,19 @@ class LazyRandomWalk:
         self.value = rng.normal(0.0, bias_std, n) if bias_std > 0 else np.zeros(n)
         self._last_s = np.zeros(n)
         self._drift = drift_per_sqrt_s
+        self.drifts = drift_per_sqrt_s > 0
         self._rng = rng
 
-    def at(self, cells: np.ndarray, t: float) -> np.ndarray:
-        """The offsets of these cells at time t."""
-        if self._drift > 0 and cells.size:
+    def at(self, cells: np.ndarray, t: float, normals: np.ndarray | None = None) -> np.ndarray:
+        """The offsets of these (distinct) cells at time t; normals: the walk's standard draws for them if the caller
+        drew them (else drawn here, one per cell)."""
+        if self.drifts and cells.size:
             dt = np.maximum(t - self._last_s[cells], 0.0)
-            self.value[cells] += self._drift * np.sqrt(dt) * self._rng.standard_normal(cells.size)
+            steps = self._rng.standard_normal(cells.size) if normals is None else normals
+            value = self.value[cells] + self._drift * np.sqrt(dt) * steps
+            self.value[cells] = value
             self._last_s[cells] = t
+            return value
         return self.value[cells]
 
 

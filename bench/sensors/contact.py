@@ -87,8 +87,7 @@ class Patch:
         key: int | None = None,
     ) -> Patch:
         """The patch of a push's normal force force_n (a pressure sensor sees only the force's normal part)."""
-        u, v = sheet.to_sheet(location_m, direction_deg)
-        return cls(u, v, radius_m, force_n / on_link_area(location_m, radius_m, sheet.link_end_m), key)
+        return PatchSite.of_push(sheet, location_m, direction_deg, radius_m, key).patch(force_n)
 
     def images(self, sheet: SheetGeometry) -> list[tuple[float, float]]:
         """Centres to test coverage with: the patch itself, and its copies across the seam if it
@@ -103,6 +102,30 @@ class Patch:
     def touches(self, sheet: SheetGeometry) -> bool:
         """Whether any part of the patch lies on the sheet (along the link; around, it always does)."""
         return -self.radius_m < self.u_m < sheet.length_m + self.radius_m
+
+
+@dataclass(frozen=True)
+class PatchSite:
+    """What stays of a push's patch while its force changes: the disc's centre (u, v), radius and area on the link;
+    `patch(force_n)` is then one division a period (a hand's force changes every period)."""
+
+    u_m: float
+    v_m: float
+    radius_m: float
+    area_m2: float  # of the disc on the link (on_link_area)
+    key: int | None = None
+
+    @classmethod
+    def of_push(
+        cls, sheet: SheetGeometry, location_m: float, direction_deg: float, radius_m: float, key: int | None = None
+    ) -> PatchSite:
+        """The site of a push's patch on the sheet."""
+        u, v = sheet.to_sheet(location_m, direction_deg)
+        return cls(u, v, radius_m, on_link_area(location_m, radius_m, sheet.link_end_m), key)
+
+    def patch(self, force_n: float) -> Patch:
+        """The patch of the normal force force_n here: pressure = force / area."""
+        return Patch(self.u_m, self.v_m, self.radius_m, force_n / self.area_m2, self.key)
 
 
 class CoverageModel:

@@ -114,7 +114,7 @@ class TaxelGrid:
         """Cell pitch around: width / n_v on a wrapping sheet (whole cells tile the circumference), else nominal."""
         return self.sheet.width_m / self.n_v if self.wraps else self.pitch_m
 
-    @property
+    @functools.cached_property
     def cell_area_m2(self) -> float:
         """One cell's area: pitch^2 (pitch x around pitch on a wrapping sheet)."""
         return self.pitch_u_m * self.pitch_v_m
@@ -181,6 +181,8 @@ class TaxelGrid:
                 covered[iu0:iu1, iv0:iv1] += inside.mean(axis=(2, 3))
         cells = np.flatnonzero(covered)
         result = (cells, covered.ravel()[cells])
+        for array in result:  # shared by every frame of the disc (and a frame's support): read only
+            array.flags.writeable = False
         if len(self._coverage_cache) >= COVERAGE_CACHE_SIZE:
             self._coverage_cache.clear()
         self._coverage_cache[key] = result
@@ -198,49 +200,72 @@ class TaxelArray:
         self._rng = rng
         n = grid.n_cells
         self._clock = SampleClock(profile.rate_hz)
-        self._delay: DelayLine[np.ndarray] = DelayLine(profile.delay_s, profile.rate_hz)
+        # Frames travel with their support: the cells that may read non-zero (ascending; None: any cell).
+        self._delay: DelayLine[tuple[np.ndarray, np.ndarray | None]] = DelayLine(profile.delay_s, profile.rate_hz)
         self.gain = np.maximum(1.0 + profile.gain_spread * rng.standard_normal(n), 0.0) if profile.gain_spread else None
         self.dead = rng.random(n) < profile.dead_cell_fraction if profile.dead_cell_fraction else None
         self._bias = LazyRandomWalk(n, profile.bias_std_v, profile.bias_drift_v_per_sqrt_s, rng)
         self._has_bias = profile.bias_std_v > 0 or profile.bias_drift_v_per_sqrt_s > 0
-        self.frame_v = self._delay.push(self._frame(np.zeros(0, dtype=np.intp), np.zeros(0), 0.0))
+        self.frame_v, self.frame_cells = self._delay.push(self._frame(np.zeros(0, dtype=np.intp), np.zeros(0), 0.0))
         self.frame_index = -1
 
     def read(self, t: float, patches: list[Patch]) -> tuple[np.ndarray, bool]:
-        """The latest frame ((n_cells,) volts) at time t and whether it is new at this call."""
+        """The latest frame ((n_cells,) volts) at time t and whether it is new at this call; `frame_cells` is then
+        the frame's support (the cells outside it read 0, ascending; None: any cell may be non-zero)."""
         if not self._clock.due(t):
             return self.frame_v, False
         self.frame_index += 1
-        self.frame_v = self._delay.push(self._frame(*self.grid.loaded_cells(patches), t))
+        self.frame_v, self.frame_cells = self._delay.push(self._frame(*self.grid.loaded_cells(patches), t))
         return self.frame_v, True
 
-    def _frame(self, loaded: np.ndarray, pressures_pa: np.ndarray, t: float) -> np.ndarray:
-        """One frame of volts from the loaded cells' pressures: curve x gain (dead cells 0), offset, noise, ADC
-        (and the firmware threshold)."""
+    def _frame(self, loaded: np.ndarray, pressures_pa: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray | None]:
+        """One frame of volts from the loaded cells' pressures, and its support: with the firmware threshold only
+        the loaded cells can read non-zero (loaded_volts), without it every cell carries its offset and noise."""
+        frame = np.zeros(self.grid.n_cells)
+        if self.profile.suppress_below_threshold:
+            if loaded.size:
+                frame[loaded] = self.loaded_volts(loaded, pressures_pa, t)
+            return frame, loaded
+        frame[loaded] = self._cell_volts(loaded, pressures_pa)
+        cells = np.arange(self.grid.n_cells)
+        return self._digitise(frame + self._bias.at(cells, t) if self._has_bias else frame), None
+
+    def _cell_volts(self, loaded: np.ndarray, pressures_pa: np.ndarray) -> np.ndarray:
+        """The loaded cells' noise-free volts: the curve x each cell's gain, dead cells 0. A loaded cell's pressure
+        is positive (a covered fraction times a patch's pressure), so pressure_to_voltage's clip to >= 0 is left
+        out and the curve evaluated in place: the same numbers (a test keeps pressure_to_voltage as the oracle)."""
         p = self.profile
-        volts = pressure_to_voltage(pressures_pa, p)  # unloaded cells: the curve gives 0
+        volts = pressures_pa * SATURATION_SHARPNESS
+        volts /= p.saturation_pa
+        np.tanh(volts, out=volts)
+        volts *= p.full_scale_v
         if self.gain is not None:
             volts *= self.gain[loaded]
         if self.dead is not None:
             volts[self.dead[loaded]] = 0.0
-        frame = np.zeros(self.grid.n_cells)
-        if not p.suppress_below_threshold:
-            frame[loaded] = volts
-            cells = np.arange(self.grid.n_cells)
-            return self._digitise(frame + self._bias.at(cells, t) if self._has_bias else frame)
-        if loaded.size:
-            digitised = self._digitise(volts + self._bias.at(loaded, t) if self._has_bias else volts)
-            digitised[digitised <= p.press_threshold_v] = 0.0
-            frame[loaded] = digitised
-        return frame
+        return volts
+
+    def loaded_volts(self, loaded: np.ndarray, pressures_pa: np.ndarray, t: float) -> np.ndarray:
+        """The loaded cells' digitised volts under the firmware threshold (at or below it: 0): the curve x gain
+        (dead cells 0), + offset, + noise, the ADC. Per frame: the offsets' random-walk steps and the noise come
+        from one draw of 2 n normals (the same numbers as the n and n drawn one after the other)."""
+        n = loaded.size
+        draws = self._rng.standard_normal(2 * n) if self._bias.drifts else None
+        volts = self._cell_volts(loaded, pressures_pa)
+        if self._has_bias:
+            volts = volts + self._bias.at(loaded, t, None if draws is None else draws[:n])
+        digitised = self._digitise(volts, None if draws is None else draws[n:])
+        digitised[digitised <= self.profile.press_threshold_v] = 0.0
+        return digitised
 
     def pressed(self, frame_v: np.ndarray) -> np.ndarray:
         """Bool mask of the pressed cells: volts above the profile's threshold."""
         return np.asarray(frame_v) > self.profile.press_threshold_v
 
-    def _digitise(self, volts: np.ndarray) -> np.ndarray:
+    def _digitise(self, volts: np.ndarray, normals: np.ndarray | None = None) -> np.ndarray:
+        """White noise (normals: the standard draws to scale, else drawn here), the ADC's span and quantum."""
         p = self.profile
-        noisy = self._rng.standard_normal(volts.shape)  # in place from here: this runs every frame on every cell
+        noisy = self._rng.standard_normal(volts.shape) if normals is None else normals  # in place from here on
         noisy *= p.noise_std_v
         noisy += volts
         np.maximum(noisy, 0.0, out=noisy)  # clip to the ADC span (np.clip costs several us on small arrays)
@@ -266,10 +291,17 @@ class TaxelContact:
     voltage_sum_v: float  # sum of the pressed cells' texel voltages (what the paper plots, Figs. 5-7)
 
 
-def read_contact(grid: TaxelGrid, frame_v: np.ndarray, profile: TaxelProfile) -> TaxelContact:
-    """Strategies I-IV's quantities from one frame: pressed cells, their area, force, centroid and peak pressure."""
+def read_contact(
+    grid: TaxelGrid, frame_v: np.ndarray, profile: TaxelProfile, cells: np.ndarray | None = None
+) -> TaxelContact:
+    """Strategies I-IV's quantities from one frame: pressed cells, their area, force, centroid and peak pressure.
+    cells: the frame's support if known (ascending; the cells outside it read 0), so that only it is scanned, as a
+    tactile controller sends a thresholded frame as its non-zero cells."""
     frame_v = np.asarray(frame_v)
-    pressed = np.flatnonzero(frame_v > profile.press_threshold_v)
+    if cells is None:
+        pressed = np.flatnonzero(frame_v > profile.press_threshold_v)
+    else:
+        pressed = cells[frame_v[cells] > profile.press_threshold_v]
     if pressed.size == 0:
         return TaxelContact(False, 0, 0.0, 0.0, math.nan, math.nan, 0.0, 0.0)
     volts = frame_v[pressed]
