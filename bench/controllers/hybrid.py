@@ -19,7 +19,6 @@ pushes on the link I-III are its only source of contact point, normal and force,
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from typing import Literal
 
@@ -159,13 +158,13 @@ class HybridController(Controller):
         error = self.params.model_error
         if dynamics is None or error == 0.0:
             return dynamics
-        return dataclasses.replace(
-            dynamics, mass_matrix=dynamics.mass_matrix * (1.0 + error), bias_nm=dynamics.bias_nm * (1.0 + error)
+        return dynamics._replace(
+            mass_matrix=dynamics.mass_matrix * (1.0 + error), bias_nm=dynamics.bias_nm * (1.0 + error)
         )
 
     def step(self, t_s: float, observation: Observation) -> Command:
         if self.params.model_error != 0.0:
-            observation = dataclasses.replace(observation, dynamics=self._modelled(observation.dynamics))
+            observation = observation._replace(dynamics=self._modelled(observation.dynamics))
         if observation.task is not None:  # a contact task (bench.controllers.hybrid_contact)
             if self._contact_law is None:
                 pad = self.sensor_profiles.get("pad", PAD_PROFILE)
@@ -177,7 +176,9 @@ class HybridController(Controller):
         if self._hold is None:
             self._hold = q.copy()
         if observation.taxel_frame_new:
-            self._contact = read_contact(self.grid, observation.taxel_frame_v, self.profile)
+            self._contact = read_contact(
+                self.grid, observation.taxel_frame_v, self.profile, observation.taxel_frame_cells
+            )
         contact = self._contact
         if contact is not None and contact.detected:  # strategy I
             qdd, tau_est = self._yield(q, qd, dyn, contact)

@@ -67,7 +67,9 @@ class ContactLaw:
         p = self.params
         q, qd, dyn, ref = observation.q_rad, observation.qdot_rad_s, observation.dynamics, observation.task
         if observation.taxel_frame_new:
-            self._contact = read_contact(self.grid, observation.taxel_frame_v, self.profile)
+            self._contact = read_contact(
+                self.grid, observation.taxel_frame_v, self.profile, observation.taxel_frame_cells
+            )
         contact = self._contact
         touching = bool(contact is not None and contact.detected)
         point, n = self._contact_frame(dyn, ref, contact if touching and "II" in self.strategies else None)

@@ -94,6 +94,7 @@ class ContactTask(Task):
             state.qdot_rad_s,
             taxel_frame_v=frame,
             taxel_frame_new=frame_new,
+            taxel_frame_cells=self.pad.frame_cells if self.pad is not None else None,
             dynamics=world.tool_dynamics(state.q_rad, state.qdot_rad_s) if self._wants_dynamics else None,
             ft_wrench=wrench,
             task=reference if self._wants_task else None,

@@ -30,10 +30,22 @@ class StateGuard:
         self.lower = [lim.lower_rad - LIMIT_MARGIN_RAD for lim in robot.limits]
         self.upper = [lim.upper_rad + LIMIT_MARGIN_RAD for lim in robot.limits]
         self.speed_cap = [SPEED_FACTOR * lim.velocity_rad_s for lim in robot.limits]
+        self._bounds = list(zip(self.lower, self.upper, self.speed_cap, strict=True))
 
     def __call__(self, state, t: float, *, speed_excused: Callable[[], bool] | None = None) -> None:
-        """Raise Diverged if the state left the envelope; speed_excused is asked only of a joint over its cap."""
-        for j, (q, qd) in enumerate(zip(state.q_rad.tolist(), state.qdot_rad_s.tolist(), strict=True)):
+        """Raise Diverged if the state left the envelope; speed_excused is asked only of a joint over its cap.
+        One pass over the plain floats for the usual state (every joint finite, within its limits and its speed
+        cap: a nan fails these comparisons); any other state is judged joint by joint (judge)."""
+        for q, qd, (lower, upper, cap) in zip(state.q_list, state.qdot_list, self._bounds, strict=True):
+            if not (lower <= q <= upper and -cap <= qd <= cap):
+                self.judge(state.q_list, state.qdot_list, t, speed_excused)
+                return
+
+    def judge(
+        self, q_rad: list[float], qdot_rad_s: list[float], t: float, speed_excused: Callable[[], bool] | None
+    ) -> None:
+        """The guard joint by joint, in joint order: the first joint out of its envelope raises."""
+        for j, (q, qd) in enumerate(zip(q_rad, qdot_rad_s, strict=True)):
             name = self.names[j]
             if not (math.isfinite(q) and math.isfinite(qd)):
                 raise Diverged(f"non-finite state of joint {name} at t = {t:.2f} s")
@@ -50,5 +62,5 @@ def check_command(command: Command, declared_kind: str, dof: int) -> None:
     if command.kind != declared_kind:
         raise TypeError(f"command kind {command.kind!r}, declared {declared_kind!r}")
     values = command.values
-    if values.shape != (dof,) or not all(math.isfinite(v) for v in values.tolist()):
+    if values.shape != (dof,) or not all(map(math.isfinite, values.tolist())):
         raise ValueError(f"command values must be {dof} finite numbers, got {command.values!r}")

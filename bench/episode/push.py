@@ -18,7 +18,7 @@ import numpy as np
 
 from bench.episode.hand import HandPush, HandSample
 from bench.episode.loop import Task
-from bench.sensors.contact import Patch, sheet_of
+from bench.sensors.contact import Patch, PatchSite, sheet_of
 from bench.sim.interface import Command, Observation
 from bench.sim.physics import JointStates
 from bench.sim.trace import Trace, push_trace_columns
@@ -134,9 +134,11 @@ class PushTask(Task):
         self._tau_meas = None
         self._patches: list[tuple[int, Patch]] = []
         self._patch_of: dict[int, tuple[float, Patch]] = {}  # push -> (its normal force, its patch), the latest
+        self._sites: dict[int, PatchSite] = {}  # push -> where its patch lies (bench.sensors.contact.PatchSite)
         self._effort = [SATURATION_SHARE * lim.effort_nm for lim in self.robot.limits]
         self._effort_limit = [lim.effort_nm for lim in self.robot.limits]  # a push beyond it no motor can hold
         self._least_effort = min(self._effort)
+        self._least_effort_limit = min(self._effort_limit)
         self._speed_cap = [lim.velocity_rad_s for lim in self.robot.limits]
         self._saturated = [0] * self.robot.dof  # consecutive samples each joint's motor was overpowered
         self._coasting = False  # overpowered, until every joint is back under its speed limit
@@ -179,16 +181,17 @@ class PushTask(Task):
             self._drive_hands(k, t, state)
         tau_meas = self._tau_meas = None
         if self.torque_sensor is not None:
-            raw = self.world.joint_torque_stimulus_floats(state.q_rad.tolist(), state.applied_torque_nm.tolist())
+            raw = self.world.joint_torque_stimulus_floats(state.q_list, state.applied_torque_list)
             tau_meas, _ = self.torque_sensor.read(t, raw)
             self._tau_meas = self.torque_sensor.reading_floats
-        skin_frame, skin_new, taxel_frame, taxel_new = None, False, None, False
+        skin_frame, skin_new, taxel_frame, taxel_new, taxel_cells = None, False, None, False, None
         if self.sheet is not None:
             patches = self._patches_at(k)
             if self.skin is not None:
                 skin_frame, skin_new = self.skin.read(t, patches)
             if self.taxels is not None:
                 taxel_frame, taxel_new = self.taxels.read(t, patches)
+                taxel_cells = self.taxels.frame_cells
         dynamics = self.world.dynamics(state.q_rad, state.qdot_rad_s) if self._wants_dynamics else None
         return Observation(
             t,
@@ -199,6 +202,7 @@ class PushTask(Task):
             skin_frame_new=skin_new,
             taxel_frame_v=taxel_frame,
             taxel_frame_new=taxel_new,
+            taxel_frame_cells=taxel_cells,
             dynamics=dynamics,
         )
 
@@ -206,13 +210,11 @@ class PushTask(Task):
         """Each acting hand's force for period k, from its contact point's state now, held over the period's
         steps along the hand's world direction d0."""
         self._hand_samples = {}
-        qdot = None
         for i in self._acting[k]:
             hand = self.hands.get(i)
             if hand is None:
                 continue
-            qdot = state.qdot_rad_s.tolist() if qdot is None else qdot
-            point, velocity, direction = self.world.contact_motion(self.contacts[i], qdot)
+            point, velocity, direction = self.world.contact_motion(self.contacts[i], state.qdot_list)
             sample = hand.sample(t, point, velocity, direction)
             self.contacts[i] = self.world.with_world_direction(self.contacts[i], hand.direction)
             self.pushes[i].hold(k * self.substeps, self.substeps, sample.force_n)
@@ -230,17 +232,25 @@ class PushTask(Task):
             normal_n = force_n * self._normal[i]  # a pressure sensor sees the force's normal part only
             cached = self._patch_of.get(i)
             if cached is None or cached[0] != normal_n:  # within a push's plateau the patch stays the same
-                push = self.scenario.spec.pushes[i]
-                patch = Patch.of_push(self.sheet, push.location, push.direction_deg, normal_n, push.contact_radius, i)
-                cached = self._patch_of[i] = (normal_n, patch)
+                cached = self._patch_of[i] = (normal_n, self._patch_site(i).patch(normal_n))
             self._patches.append((i, cached[1]))
         return [patch for _, patch in self._patches]
+
+    def _patch_site(self, i: int) -> PatchSite:
+        """Push i's patch site on the sheet, found once (its place and size do not change, only its force)."""
+        site = self._sites.get(i)
+        if site is None:
+            push = self.scenario.spec.pushes[i]
+            site = self._sites[i] = PatchSite.of_push(
+                self.sheet, push.location, push.direction_deg, push.contact_radius, i
+            )
+        return site
 
     def apply(self, command: Command, state: JointStates) -> None:
         if command.kind == "joint_torque":
             self.world.command_torques(command.values)
         else:
-            self.world.hold(command.values, state.q_rad, self._period_s)
+            self.world.hold(command.values, state.q_list, self._period_s)
 
     def record(self, k: int, t: float, state: JointStates, command: Command) -> None:
         """Write sample k: one row of the trace matrix, its per-period columns (t to tau_motor) as one slice."""
@@ -260,13 +270,13 @@ class PushTask(Task):
             point = truths[0][3:6]  # where several act, the lowest index's contact point
         else:
             force, point, tau_push = self._no_force, self._no_point, self._no_torque
-        q, qdot = state.q_rad.tolist(), state.qdot_rad_s.tolist()
+        q, qdot = state.q_list, state.qdot_list
         if command.kind == "joint_torque":
             motor = self.world.applied_torques  # as clipped and issued
             tau_cmd = motor
             q_ref = self._no_joints if command.reference_rad is None else command.reference_rad.tolist()
         else:
-            motor = state.applied_torque_nm.tolist()  # the velocity motor's torque, as PyBullet applied it
+            motor = state.applied_torque_list  # the velocity motor's torque, as PyBullet applied it
             tau_cmd = self._no_joints
             q_ref = command.values.tolist()
         tau_meas = self._no_joints if self._tau_meas is None else self._tau_meas
@@ -307,6 +317,8 @@ class PushTask(Task):
 
     def _unholdable(self, qdot: list[float], tau_push: list[float]) -> bool:
         """Some joint driven by a push torque beyond its motor's effort limit, moving with it."""
+        if max(map(abs, tau_push)) < self._least_effort_limit:  # the usual sample: no push torque near a limit
+            return False
         return any(
             qd * drive > 0.0 and abs(drive) >= limit
             for qd, drive, limit in zip(qdot, tau_push, self._effort_limit, strict=True)
@@ -320,11 +332,11 @@ class PushTask(Task):
             return True
         if self._tau_push is None:
             return False
-        motor = self.world.applied_torques if self.world.torque_control else state.applied_torque_nm.tolist()
+        motor = self.world.applied_torques if self.world.torque_control else state.applied_torque_list
         return any(
             qd * drive > 0.0 and (abs(tau) >= effort or abs(drive) >= limit)
             for tau, qd, drive, effort, limit in zip(
-                motor, state.qdot_rad_s.tolist(), self._tau_push, self._effort, self._effort_limit, strict=True
+                motor, state.qdot_list, self._tau_push, self._effort, self._effort_limit, strict=True
             )
         )
 

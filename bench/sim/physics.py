@@ -19,9 +19,14 @@ from bench.util.stdio import stdout_to_stderr
 
 
 class JointStates(NamedTuple):
+    """The movable joints' state, as arrays and as the same values in plain floats (for the per-period paths)."""
+
     q_rad: np.ndarray
     qdot_rad_s: np.ndarray
     applied_torque_nm: np.ndarray  # the motor torque in POSITION/VELOCITY control (0 in TORQUE_CONTROL)
+    q_list: list[float]
+    qdot_list: list[float]
+    applied_torque_list: list[float]
 
 
 class _Client:
@@ -126,14 +131,25 @@ class Physics:
             self._client.resetJointState(self._body, j, q, 0.0)
 
     def joint_states(self) -> JointStates:
-        q, qdot, _, torque = zip(*self._client.getJointStates(self._body, self._joints), strict=True)
-        return JointStates(np.array(q), np.array(qdot), np.array(torque))
+        states = self._client.getJointStates(self._body, self._joints)
+        q, qdot, torque = [s[0] for s in states], [s[1] for s in states], [s[3] for s in states]
+        return JointStates(np.array(q), np.array(qdot), np.array(torque), q, qdot, torque)
 
     def link_poses(self, links: list[int]) -> list[tuple[tuple[float, ...], tuple[float, ...]]]:
         """(position, quaternion xyzw) of several links' URDF frames in the world, in one call."""
         for link in links:
             self._check_link(link)
         return [(s[4], s[5]) for s in self._client.getLinkStates(self._body, links, computeForwardKinematics=1)]
+
+    def link_states_call(self, links: list[int]) -> Callable[[], list[tuple]]:
+        """One batched frame query of fixed links, checked here once and bound for the per-period path: it returns
+        getLinkStates' tuples (index 4 the URDF frame's position, 5 its quaternion xyzw), forward kinematics
+        computed at the current state."""
+        for link in links:
+            self._check_link(link)
+        return functools.partial(
+            pybullet.getLinkStates, self._body, list(links), computeForwardKinematics=1, physicsClientId=self._client.id
+        )
 
     def joint_link(self, joint: int) -> int:
         """Link index whose URDF frame is movable joint `joint`'s frame (its child link)."""
@@ -142,12 +158,19 @@ class Physics:
     # -- commands --------------------------------------------------------------------------------
     def configure_velocity_motors(self, max_torque_nm: list[float]) -> None:
         """Effort limits of the joints' velocity motors, for set_velocity_targets."""
-        self._motor_args = (self._body, self._joints, pybullet.VELOCITY_CONTROL)
         self._motor_kwargs = {"forces": list(max_torque_nm)}
+        self._velocity_motors = functools.partial(  # bound once: it is called every control period
+            pybullet.setJointMotorControlArray,
+            self._body,
+            self._joints,
+            pybullet.VELOCITY_CONTROL,
+            forces=self._motor_kwargs["forces"],
+            physicsClientId=self._client.id,
+        )
 
     def set_velocity_targets(self, qdot_rad_s: list[float]) -> None:
         """Velocity motor targets (they persist until changed), each motor limited to its effort."""
-        self._client.setJointMotorControlArray(*self._motor_args, targetVelocities=qdot_rad_s, **self._motor_kwargs)
+        self._velocity_motors(targetVelocities=qdot_rad_s)
 
     def set_torques(self, tau_nm: list[float]) -> None:
         """Joint torques for the next step only (TORQUE_CONTROL; velocity motors must be off)."""
@@ -325,6 +348,20 @@ class Physics:
                 self._body, _dof_list(q, self._joints), _dof_list(qdot, self._joints), zero
             )
         )
+
+    def model_terms(
+        self, link: int, q: list[float], qdot: list[float]
+    ) -> tuple[list[list[float]], list[float], list[list[float]], list[list[float]]]:
+        """(M(q) rows, C(q, q') q' + g(q), Jv rows, Jw rows of the link frame's origin) as pybullet returns them: the
+        three model-term calls a torque controller needs per period, for lists of the movable joints only (the
+        per-period form of mass_matrix, bias_torque and jacobian)."""
+        n = len(self._joints)
+        if len(q) != n or len(qdot) != n:
+            raise ValueError(f"expected {n} values (movable joints only), got {len(q)} and {len(qdot)}")
+        self._check_link(link)
+        c, body, zero = self._client, self._body, [0.0] * n
+        jv, jw = c.calculateJacobian(body, link, [0.0, 0.0, 0.0], q, zero, zero)
+        return c.calculateMassMatrix(body, q), c.calculateInverseDynamics(body, q, qdot, zero), jv, jw
 
     def jacobian(self, link: int, point_from_com: list[float], q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(Jv, Jw), each (3, dof), of a point given relative to the link's centre of mass."""

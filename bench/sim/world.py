@@ -62,6 +62,7 @@ class World:
         joint_links = [self.physics.joint_link(j) for j in range(robot.dof)]
         self._frame_links = sorted({*joint_links, self.link})  # one getLinkStates call serves both
         self._frames_now = None  # the frames at the current pose (World._frames), until the next step or state read
+        self._frame_states = self.physics.link_states_call(self._frame_links)
         self._joint_frame_index = [self._frame_links.index(link) for link in joint_links]
         self._link_frame_index = self._frame_links.index(self.link)
         self.max_torque_nm = np.array([lim.effort_nm for lim in robot.limits])
@@ -127,14 +128,14 @@ class World:
         """(joint origins, joint axes, the pushed link's origin, its rotation rows), world, at the current pose:
         one batched frame query per pose (kept until the next physics step)."""
         if self._frames_now is None:
-            poses = self.physics.link_poses(self._frame_links)
-            rotations = [_rotation_rows(quaternion) for _, quaternion in poses]
-            origins = [poses[i][0] for i in self._joint_frame_index]
+            states = self._frame_states()
+            rotations = [_rotation_rows(s[5]) for s in states]
+            origins = [states[i][4] for i in self._joint_frame_index]
             axes = [
                 rotate(rotations[i], a) for i, a in zip(self._joint_frame_index, self._axes_local_lists, strict=True)
             ]
             link = self._link_frame_index
-            self._frames_now = (origins, axes, poses[link][0], rotations[link])
+            self._frames_now = (origins, axes, states[link][4], rotations[link])
         return self._frames_now
 
     def contact_motion(
@@ -175,15 +176,10 @@ class World:
             origin, rotation = np.array(origin), np.array(rows)
         else:
             origin, rotation = self.link_pose(link)
-        jv, jw = self.physics.jacobian(link, [0.0, 0.0, 0.0], q_rad)  # at the link frame's origin
-        return Dynamics(
-            mass_matrix=self.physics.mass_matrix(q_rad),
-            bias_nm=self.physics.bias_torque(q_rad, qdot_rad_s),
-            link_origin_m=origin,
-            link_rotation=rotation,
-            link_jacobian_v=jv,
-            link_jacobian_w=jw,
-        )
+        q = q_rad.tolist() if isinstance(q_rad, np.ndarray) else list(q_rad)
+        qdot = qdot_rad_s.tolist() if isinstance(qdot_rad_s, np.ndarray) else list(qdot_rad_s)
+        mass, bias, jv, jw = self.physics.model_terms(link, q, qdot)  # the Jacobians at the link frame's origin
+        return Dynamics(np.array(mass), np.array(bias), origin, rotation, np.array(jv), np.array(jw))
 
     # -- the arm ---------------------------------------------------------------------------------
     def joint_states(self) -> JointStates:
