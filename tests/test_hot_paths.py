@@ -1,0 +1,275 @@
+"""The per-period hot paths of the control loop against their plain numpy references (the code they replaced, kept
+here as the oracle): the taxel array's sparse frame and its support, the contact read-out over the support, the
+lazy random walk's pre-drawn steps, a push's patch site, the model terms in one wrapper call, the state guard's
+one-pass check and the command check."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from bench.episode.guards import Diverged, StateGuard, check_command
+from bench.sensors.chain import LazyRandomWalk
+from bench.sensors.contact import Patch, PatchSite, SheetGeometry, on_link_area
+from bench.sensors.taxels import TaxelArray, TaxelGrid, TaxelProfile, pressure_to_voltage, read_contact
+from bench.sim.interface import Command
+from bench.sim.physics import JointStates
+from bench.sim.world import World
+from bench.spec.robot import load_robot
+
+SHEET = SheetGeometry(0.09, 0.32, 0.25, 0.41)  # jaco2dof's skin-covered section
+GRID = TaxelGrid.of_sheet(SHEET, 0.0034)
+
+
+# -- the taxel array ------------------------------------------------------------------------------------------------
+def _reference_frame(array: TaxelArray, walk: _ReferenceWalk, loaded, pressures_pa, t: float) -> np.ndarray:
+    """TaxelArray._frame as it was before the sparse frame (round 1): the full numpy chain, two separate draws."""
+    p = array.profile
+    volts = pressure_to_voltage(pressures_pa, p)
+    if array.gain is not None:
+        volts *= array.gain[loaded]
+    if array.dead is not None:
+        volts[array.dead[loaded]] = 0.0
+    frame = np.zeros(array.grid.n_cells)
+    if not p.suppress_below_threshold:
+        frame[loaded] = volts
+        return _reference_digitise(array, frame + walk.at(np.arange(array.grid.n_cells), t))
+    if loaded.size:
+        digitised = _reference_digitise(array, volts + walk.at(loaded, t))
+        digitised[digitised <= p.press_threshold_v] = 0.0
+        frame[loaded] = digitised
+    return frame
+
+
+def _reference_digitise(array: TaxelArray, volts: np.ndarray) -> np.ndarray:
+    p = array.profile
+    noisy = volts + p.noise_std_v * array._rng.standard_normal(volts.shape)
+    noisy = np.minimum(np.maximum(noisy, 0.0), p.full_scale_v)
+    return np.rint(noisy * (1.0 / p.quantum_v)) * p.quantum_v if p.quantum_v > 0 else noisy
+
+
+class _ReferenceWalk:
+    """LazyRandomWalk.at as it was: the steps drawn inside, the offsets updated in place."""
+
+    def __init__(self, walk: LazyRandomWalk, rng: np.random.Generator):
+        self.value, self._last_s, self._drift, self._rng = walk.value.copy(), walk._last_s.copy(), walk._drift, rng
+
+    def at(self, cells: np.ndarray, t: float) -> np.ndarray:
+        if self._drift > 0 and cells.size:
+            dt = np.maximum(t - self._last_s[cells], 0.0)
+            self.value[cells] += self._drift * np.sqrt(dt) * self._rng.standard_normal(cells.size)
+            self._last_s[cells] = t
+        return self.value[cells]
+
+
+def _twin_arrays(profile: TaxelProfile, seed: int = 3) -> tuple[TaxelArray, TaxelArray, _ReferenceWalk]:
+    """Two arrays of the same seed: one run by the hot path, one by the reference (with its own walk)."""
+    fast = TaxelArray(GRID, profile, np.random.default_rng(seed))
+    reference = TaxelArray(GRID, profile, np.random.default_rng(seed))
+    return fast, reference, _ReferenceWalk(reference._bias, reference._rng)
+
+
+# A hand's force changes every frame; a second patch comes and goes; a frame of nothing; a push below threshold.
+FRAMES = [
+    [(0.10, 0.06, 0.02, 30.0)],
+    [(0.10, 0.06, 0.02, 31.5)],
+    [(0.10, 0.06, 0.02, 33.0), (0.25, 0.20, 0.012, 8.0)],
+    [],
+    [(0.10, 0.06, 0.02, 0.05)],  # about 40 Pa: the cells load, but stay under the firmware threshold
+    [(0.30, 0.245, 0.015, 12.0)],  # over the seam
+    [(0.10, 0.06, 0.02, 29.0), (0.25, 0.20, 0.012, 8.0)],
+]
+
+
+def _patches(specs) -> list[Patch]:
+    return [Patch(u, v, r, force / (math.pi * r * r), i) for i, (u, v, r, force) in enumerate(specs)]
+
+
+@pytest.mark.parametrize(
+    "profile",
+    [
+        TaxelProfile(),
+        TaxelProfile(delay_s=0.0),
+        TaxelProfile(bias_drift_v_per_sqrt_s=0.0),  # offsets but no walk: the noise is drawn alone
+        TaxelProfile(bias_std_v=0.0, bias_drift_v_per_sqrt_s=0.0, gain_spread=0.0, dead_cell_fraction=0.2),
+        TaxelProfile(suppress_below_threshold=False),
+    ],
+    ids=["default", "no-delay", "no-drift", "no-bias-many-dead", "unsuppressed"],
+)
+def test_the_sparse_frame_is_the_numpy_frame_bit_for_bit(profile):
+    fast, reference, walk = _twin_arrays(profile)
+    for k, specs in enumerate(FRAMES):
+        t = 0.013 * (k + 1)
+        loaded, pressures = GRID.loaded_cells(_patches(specs))
+        frame, cells = fast._frame(loaded, pressures, t)
+        expected = _reference_frame(reference, walk, loaded, pressures, t)
+        np.testing.assert_array_equal(frame, expected)
+        if cells is None:
+            assert not profile.suppress_below_threshold
+        else:  # the support covers every non-zero cell, ascending
+            assert np.all(np.diff(cells) > 0) and set(np.flatnonzero(frame)) <= set(cells.tolist())
+    assert fast._rng.bit_generator.state == reference._rng.bit_generator.state  # the same numbers drawn
+
+
+def test_the_read_out_over_the_support_is_the_full_scan():
+    profile = TaxelProfile()
+    array = TaxelArray(GRID, profile, np.random.default_rng(5))
+    seen_contact = seen_none = False
+    for k, specs in enumerate(FRAMES * 2):
+        frame, _ = array.read(0.01 * k, _patches(specs))
+        sparse = read_contact(GRID, frame, profile, array.frame_cells)
+        full = read_contact(GRID, frame, profile)
+        assert repr(sparse) == repr(full)  # repr: nan centroids compare equal
+        seen_contact |= full.detected
+        seen_none |= not full.detected
+    assert seen_contact and seen_none
+
+
+def test_the_support_travels_with_its_frame_through_the_delay():
+    """A frame delayed by one frame keeps its own support, not the newest one."""
+    profile = TaxelProfile(delay_s=0.01)
+    array = TaxelArray(GRID, profile, np.random.default_rng(1))
+    first, _ = array.read(0.0, _patches(FRAMES[0]))
+    assert not first.any() and array.frame_cells.size == 0  # the start-up frame: nothing loaded
+    array.read(0.01, _patches([(0.25, 0.20, 0.012, 8.0)]))
+    loaded_first, _ = GRID.loaded_cells(_patches(FRAMES[0]))
+    np.testing.assert_array_equal(array.frame_cells, loaded_first)
+    assert read_contact(GRID, array.frame_v, profile, array.frame_cells).detected
+
+
+def test_the_cells_curve_in_place_is_pressure_to_voltage():
+    array = TaxelArray(GRID, TaxelProfile(dead_cell_fraction=0.3), np.random.default_rng(2))
+    loaded, pressures = GRID.loaded_cells(_patches(FRAMES[2]))
+    expected = pressure_to_voltage(pressures, array.profile) * array.gain[loaded]
+    expected[array.dead[loaded]] = 0.0
+    np.testing.assert_array_equal(array._cell_volts(loaded, pressures), expected)
+    assert array.dead[loaded].any()
+    before = pressures.copy()
+    array._cell_volts(loaded, pressures)
+    np.testing.assert_array_equal(pressures, before)  # the cached coverage is not written
+
+
+def test_the_walk_with_pre_drawn_steps_is_the_walk_drawing_its_own():
+    cells = np.array([3, 8, 9, 40])
+    own = LazyRandomWalk(50, 0.002, 2e-4, np.random.default_rng(4))
+    given = LazyRandomWalk(50, 0.002, 2e-4, np.random.default_rng(4))
+    for t in (0.01, 0.02, 0.035):
+        drawn = own.at(cells, t)
+        steps = given._rng.standard_normal(cells.size)
+        np.testing.assert_array_equal(given.at(cells, t, steps), drawn)
+    np.testing.assert_array_equal(own.value, given.value)
+    assert np.all(own.value[cells] != own.value[0])  # the read cells walked, the others did not
+
+
+# -- a push's patch -------------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("location, radius", [(0.35, 0.02), (0.40, 0.02), (0.30, 0.005)])
+def test_a_patch_site_gives_the_patch_of_every_force(location, radius):
+    site = PatchSite.of_push(SHEET, location, 270.0, radius, 1)
+    for force in (0.3, 12.5, 30.0, 31.70001):
+        u, v = SHEET.to_sheet(location, 270.0)
+        expected = Patch(u, v, radius, force / on_link_area(location, radius, SHEET.link_end_m), 1)
+        assert site.patch(force) == expected == Patch.of_push(SHEET, location, 270.0, force, radius, 1)
+
+
+# -- the model terms ------------------------------------------------------------------------------------------------
+def test_the_model_terms_in_one_call_are_the_wrapper_calls():
+    with World(load_robot("jaco2dof"), torque_control=True) as world:
+        physics = world.physics
+        for q, qd in (([0.3, -0.8], [0.5, -1.2]), ([-1.1, 0.4], [0.0, 0.0])):
+            mass, bias, jv, jw = physics.model_terms(world.link, q, qd)
+            np.testing.assert_array_equal(np.array(mass), physics.mass_matrix(np.array(q)))
+            np.testing.assert_array_equal(np.array(bias), physics.bias_torque(np.array(q), np.array(qd)))
+            ref_v, ref_w = physics.jacobian(world.link, [0.0, 0.0, 0.0], np.array(q))
+            np.testing.assert_array_equal(np.array(jv), ref_v)
+            np.testing.assert_array_equal(np.array(jw), ref_w)
+        with pytest.raises(ValueError, match="movable joints only"):
+            physics.model_terms(world.link, [0.0, 0.0, 0.0], [0.0, 0.0])
+        state = world.joint_states()
+        assert state.q_list == state.q_rad.tolist() and state.qdot_list == state.qdot_rad_s.tolist()
+        assert state.applied_torque_list == state.applied_torque_nm.tolist()
+
+
+# -- the state guard and the command check --------------------------------------------------------------------------
+ROBOT = load_robot("jaco2dof")
+
+
+def _state(q, qd) -> JointStates:
+    return JointStates(np.array(q), np.array(qd), np.zeros(2), list(q), list(qd), [0.0, 0.0])
+
+
+def _verdict(call, *args, **kwargs) -> str:
+    try:
+        call(*args, **kwargs)
+    except Diverged as exc:
+        return str(exc)
+    return "ok"
+
+
+LIM = ROBOT.limits
+CAP = 3.0 * LIM[1].velocity_rad_s
+STATES = [
+    ([0.1, 0.2], [0.0, 0.1]),
+    ([0.1, math.nan], [0.0, 0.0]),
+    ([0.1, 0.2], [math.inf, 0.0]),
+    ([0.1, 0.2], [-math.inf, math.nan]),
+    ([LIM[0].upper_rad + 0.06, 0.2], [0.0, 0.0]),
+    ([LIM[0].upper_rad + 0.04, LIM[1].lower_rad - 0.04], [0.0, 0.0]),  # within the margin
+    ([0.1, 0.2], [0.0, CAP * 1.01]),
+    ([0.1, 0.2], [-CAP * 1.01, 0.0]),
+    ([0.1, 0.2], [0.0, CAP]),  # at the cap: allowed
+    ([0.1, LIM[1].upper_rad + 1.0], [CAP * 2, 0.0]),  # the speed of joint 1 first, then joint 2's limit
+]
+
+
+@pytest.mark.parametrize("excused", [None, False, True])
+def test_the_one_pass_guard_judges_every_state_as_joint_by_joint(excused):
+    guard = StateGuard(ROBOT)
+    asked = []
+
+    def excuse() -> bool:
+        asked.append(True)
+        return bool(excused)
+
+    excuse_or_none = None if excused is None else excuse
+    verdicts = []
+    for q, qd in STATES:
+        fast = _verdict(guard, _state(q, qd), 1.5, speed_excused=excuse_or_none)
+        assert fast == _verdict(guard.judge, q, qd, 1.5, excuse_or_none), (q, qd)
+        verdicts.append(fast)
+    assert "ok" in verdicts  # the states reach every branch
+    assert any("non-finite" in v for v in verdicts) and any("beyond its limits" in v for v in verdicts)
+    assert any("speed limit" in v for v in verdicts) == (not excused)
+    assert bool(asked) == (excused is not None)  # asked only of a joint over its cap
+
+
+def test_the_guard_passes_the_usual_state_without_asking_the_excuse():
+    guard = StateGuard(ROBOT)
+
+    def excuse() -> bool:
+        raise AssertionError("asked for a joint within its cap")
+
+    guard(_state([0.1, 0.2], [0.5, -0.5]), 0.0, speed_excused=excuse)
+
+
+@pytest.mark.parametrize(
+    "values, ok",
+    [
+        ([1.0, -2.0], True),
+        ([1.0, math.nan], False),
+        ([math.inf, 1.0], False),
+        ([-math.inf, math.inf], False),  # inf - inf: a sum test would see nan here, and miss [inf, inf]'s inf
+        ([1e308, 1e308], True),  # finite numbers whose sum overflows
+        ([1.0, 2.0, 3.0], False),
+    ],
+)
+def test_the_command_check_rejects_exactly_the_non_finite_or_misshapen(values, ok):
+    command = Command("joint_torque", np.array(values))
+    if ok:
+        check_command(command, "joint_torque", 2)
+    else:
+        with pytest.raises(ValueError, match="finite numbers"):
+            check_command(command, "joint_torque", 2)
+    with pytest.raises(TypeError, match="declared"):
+        check_command(command, "joint_position", 2)
