@@ -273,3 +273,17 @@ def test_the_command_check_rejects_exactly_the_non_finite_or_misshapen(values, o
             check_command(command, "joint_torque", 2)
     with pytest.raises(TypeError, match="declared"):
         check_command(command, "joint_position", 2)
+
+
+def test_a_hands_contact_motion_without_the_direction_is_the_same_motion():
+    with World(load_robot("jaco2dof")) as world:
+        contact = world.contact_geometry(0.35, 90.0, 10.0, 5.0)
+        world.physics.reset_joints(np.array([0.4, -0.7]))
+        state = world.joint_states()
+        qdot = [0.3, -0.2]
+        point, velocity, direction = world.contact_motion(contact, qdot)
+        assert world.contact_motion(contact, qdot, direction=False) == (point, velocity, None)
+        origin, rotation = world.link_pose()
+        np.testing.assert_allclose(direction, rotation @ contact.direction_local, atol=1e-15)
+        np.testing.assert_allclose(point, origin + rotation @ contact.point_local, atol=1e-15)
+        assert state.q_list == [0.4, -0.7]

@@ -40,9 +40,11 @@ class HandPush:
         self.origin_m: list[float] | None = None  # p0, world
         self.direction: list[float] | None = None  # d0, world unit vector
 
-    def sample(self, t: float, point_m: list[float], velocity_m_s: list[float], direction: list[float]) -> HandSample:
+    def sample(
+        self, t: float, point_m: list[float], velocity_m_s: list[float], direction: list[float] | None
+    ) -> HandSample:
         """The hand's force for the period starting at t, from the contact point's world position and velocity;
-        `direction` is the push's world force direction now, taken as d0 at the first call."""
+        `direction` is the push's world force direction now, taken as d0 at the first call (needed only then)."""
         if self.origin_m is None:
             self.origin_m, self.direction = list(point_m), list(direction)
         (dx, dy, dz), (ox, oy, oz), (px, py, pz) = self.direction, self.origin_m, point_m

@@ -214,7 +214,10 @@ class PushTask(Task):
             hand = self.hands.get(i)
             if hand is None:
                 continue
-            point, velocity, direction = self.world.contact_motion(self.contacts[i], state.qdot_list)
+            # d0 is caught at the hand's first sample; after it the world direction now is not needed
+            point, velocity, direction = self.world.contact_motion(
+                self.contacts[i], state.qdot_list, direction=hand.direction is None
+            )
             sample = hand.sample(t, point, velocity, direction)
             self.contacts[i] = self.world.with_world_direction(self.contacts[i], hand.direction)
             self.pushes[i].hold(k * self.substeps, self.substeps, sample.force_n)

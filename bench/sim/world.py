@@ -7,7 +7,7 @@ the side the hand comes from. Ground truth (world force, contact point, joint to
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -18,9 +18,9 @@ from bench.spec.robot import RobotDescriptor
 from bench.util.vectors import rotate
 
 
-@dataclass(frozen=True)
-class ContactGeometry:
-    """Where and which way one push acts, in the pushed link's URDF frame."""
+class ContactGeometry(NamedTuple):
+    """Where and which way one push acts, in the pushed link's URDF frame (a NamedTuple: a hand's contact is
+    rebuilt with its new direction every period)."""
 
     point_local: np.ndarray  # contact point on the surface
     point_from_com: list[float]  # the same point relative to the link's COM (what LINK_FRAME wants)
@@ -139,10 +139,11 @@ class World:
         return self._frames_now
 
     def contact_motion(
-        self, contact: ContactGeometry, qdot_rad_s: list[float]
-    ) -> tuple[list[float], list[float], list[float]]:
+        self, contact: ContactGeometry, qdot_rad_s: list[float], *, direction: bool = True
+    ) -> tuple[list[float], list[float], list[float] | None]:
         """(point, velocity, force direction) of a contact in the world at the current pose: the velocity of a
-        point on the link is the sum over the (revolute) joints of qd_j a_j x (p - o_j)."""
+        point on the link is the sum over the (revolute) joints of qd_j a_j x (p - o_j); the direction None unless
+        asked for."""
         origins, axes, (lx, ly, lz), link_rotation = self._frames()
         ox, oy, oz = rotate(link_rotation, contact.point_list)
         px, py, pz = lx + ox, ly + oy, lz + oz
@@ -152,7 +153,7 @@ class World:
             vx += qd * (ay * rz - az * ry)
             vy += qd * (az * rx - ax * rz)
             vz += qd * (ax * ry - ay * rx)
-        return [px, py, pz], [vx, vy, vz], rotate(link_rotation, contact.direction_list)
+        return [px, py, pz], [vx, vy, vz], rotate(link_rotation, contact.direction_list) if direction else None
 
     def with_world_direction(self, contact: ContactGeometry, direction: list[float]) -> ContactGeometry:
         """The contact with its force turned to a world direction at the current pose (its link-frame direction
