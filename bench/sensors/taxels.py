@@ -35,6 +35,7 @@ import dataclasses
 import functools
 import math
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
@@ -204,6 +205,11 @@ class TaxelArray:
         self._delay: DelayLine[tuple[np.ndarray, np.ndarray | None]] = DelayLine(profile.delay_s, profile.rate_hz)
         self.gain = np.maximum(1.0 + profile.gain_spread * rng.standard_normal(n), 0.0) if profile.gain_spread else None
         self.dead = rng.random(n) < profile.dead_cell_fraction if profile.dead_cell_fraction else None
+        # Gain and death in one factor per cell (a dead cell's 0: volts x 0 is the 0 it reads), for the frame's path.
+        self._cell_gain = None
+        if self.gain is not None or self.dead is not None:
+            gain = self.gain if self.gain is not None else np.ones(n)
+            self._cell_gain = np.where(self.dead, 0.0, gain) if self.dead is not None else gain
         self._bias = LazyRandomWalk(n, profile.bias_std_v, profile.bias_drift_v_per_sqrt_s, rng)
         self._has_bias = profile.bias_std_v > 0 or profile.bias_drift_v_per_sqrt_s > 0
         self.frame_v, self.frame_cells = self._delay.push(self._frame(np.zeros(0, dtype=np.intp), np.zeros(0), 0.0))
@@ -239,10 +245,8 @@ class TaxelArray:
         volts /= p.saturation_pa
         np.tanh(volts, out=volts)
         volts *= p.full_scale_v
-        if self.gain is not None:
-            volts *= self.gain[loaded]
-        if self.dead is not None:
-            volts[self.dead[loaded]] = 0.0
+        if self._cell_gain is not None:
+            volts *= self._cell_gain[loaded]  # the curve x the cell's gain, dead cells 0
         return volts
 
     def loaded_volts(self, loaded: np.ndarray, pressures_pa: np.ndarray, t: float) -> np.ndarray:
@@ -277,9 +281,8 @@ class TaxelArray:
         return noisy
 
 
-@dataclass(frozen=True)
-class TaxelContact:
-    """What the Wang-Li tactile sensing strategies (Table I) read from one frame."""
+class TaxelContact(NamedTuple):
+    """What the Wang-Li tactile sensing strategies (Table I) read from one frame (a NamedTuple: one per frame)."""
 
     detected: bool  # strategy I: any pressed cell
     n_pressed: int  # strategy III: the number of contacted cells
