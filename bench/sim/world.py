@@ -7,7 +7,7 @@ the side the hand comes from. Ground truth (world force, contact point, joint to
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -18,9 +18,9 @@ from bench.spec.robot import RobotDescriptor
 from bench.util.vectors import rotate
 
 
-@dataclass(frozen=True)
-class ContactGeometry:
-    """Where and which way one push acts, in the pushed link's URDF frame."""
+class ContactGeometry(NamedTuple):
+    """Where and which way one push acts, in the pushed link's URDF frame (a NamedTuple: a hand's contact is
+    rebuilt with its new direction every period)."""
 
     point_local: np.ndarray  # contact point on the surface
     point_from_com: list[float]  # the same point relative to the link's COM (what LINK_FRAME wants)
@@ -62,6 +62,7 @@ class World:
         joint_links = [self.physics.joint_link(j) for j in range(robot.dof)]
         self._frame_links = sorted({*joint_links, self.link})  # one getLinkStates call serves both
         self._frames_now = None  # the frames at the current pose (World._frames), until the next step or state read
+        self._frame_states = self.physics.link_states_call(self._frame_links)
         self._joint_frame_index = [self._frame_links.index(link) for link in joint_links]
         self._link_frame_index = self._frame_links.index(self.link)
         self.max_torque_nm = np.array([lim.effort_nm for lim in robot.limits])
@@ -127,21 +128,22 @@ class World:
         """(joint origins, joint axes, the pushed link's origin, its rotation rows), world, at the current pose:
         one batched frame query per pose (kept until the next physics step)."""
         if self._frames_now is None:
-            poses = self.physics.link_poses(self._frame_links)
-            rotations = [_rotation_rows(quaternion) for _, quaternion in poses]
-            origins = [poses[i][0] for i in self._joint_frame_index]
+            states = self._frame_states()
+            rotations = [_rotation_rows(s[5]) for s in states]
+            origins = [states[i][4] for i in self._joint_frame_index]
             axes = [
                 rotate(rotations[i], a) for i, a in zip(self._joint_frame_index, self._axes_local_lists, strict=True)
             ]
             link = self._link_frame_index
-            self._frames_now = (origins, axes, poses[link][0], rotations[link])
+            self._frames_now = (origins, axes, states[link][4], rotations[link])
         return self._frames_now
 
     def contact_motion(
-        self, contact: ContactGeometry, qdot_rad_s: list[float]
-    ) -> tuple[list[float], list[float], list[float]]:
+        self, contact: ContactGeometry, qdot_rad_s: list[float], *, direction: bool = True
+    ) -> tuple[list[float], list[float], list[float] | None]:
         """(point, velocity, force direction) of a contact in the world at the current pose: the velocity of a
-        point on the link is the sum over the (revolute) joints of qd_j a_j x (p - o_j)."""
+        point on the link is the sum over the (revolute) joints of qd_j a_j x (p - o_j); the direction None unless
+        asked for."""
         origins, axes, (lx, ly, lz), link_rotation = self._frames()
         ox, oy, oz = rotate(link_rotation, contact.point_list)
         px, py, pz = lx + ox, ly + oy, lz + oz
@@ -151,7 +153,7 @@ class World:
             vx += qd * (ay * rz - az * ry)
             vy += qd * (az * rx - ax * rz)
             vz += qd * (ax * ry - ay * rx)
-        return [px, py, pz], [vx, vy, vz], rotate(link_rotation, contact.direction_list)
+        return [px, py, pz], [vx, vy, vz], rotate(link_rotation, contact.direction_list) if direction else None
 
     def with_world_direction(self, contact: ContactGeometry, direction: list[float]) -> ContactGeometry:
         """The contact with its force turned to a world direction at the current pose (its link-frame direction
@@ -175,15 +177,10 @@ class World:
             origin, rotation = np.array(origin), np.array(rows)
         else:
             origin, rotation = self.link_pose(link)
-        jv, jw = self.physics.jacobian(link, [0.0, 0.0, 0.0], q_rad)  # at the link frame's origin
-        return Dynamics(
-            mass_matrix=self.physics.mass_matrix(q_rad),
-            bias_nm=self.physics.bias_torque(q_rad, qdot_rad_s),
-            link_origin_m=origin,
-            link_rotation=rotation,
-            link_jacobian_v=jv,
-            link_jacobian_w=jw,
-        )
+        q = q_rad.tolist() if isinstance(q_rad, np.ndarray) else list(q_rad)
+        qdot = qdot_rad_s.tolist() if isinstance(qdot_rad_s, np.ndarray) else list(qdot_rad_s)
+        mass, bias, jv, jw = self.physics.model_terms(link, q, qdot)  # the Jacobians at the link frame's origin
+        return Dynamics(np.array(mass), np.array(bias), origin, rotation, np.array(jv), np.array(jw))
 
     # -- the arm ---------------------------------------------------------------------------------
     def joint_states(self) -> JointStates:
