@@ -200,8 +200,8 @@ FAULTS: list[Fault] = [
         "kalman-converged-gain-sign",
         "estimator",
         "bench/estimators/kalman.py",
-        "self.kf.x = self._transition @ self.kf.x + self._gain @ np.reshape(z, (-1, 1))",
-        "self.kf.x = self._transition @ self.kf.x - self._gain @ np.reshape(z, (-1, 1))",
+        "self._x = [a00 * tau + a01 * rate + k0 * zj for tau",
+        "self._x = [a00 * tau + a01 * rate - k0 * zj for tau",
     ),
     # --- sensors: the torque sensor's delay off by one sample, its sign, the raw reading ---
     *(
@@ -225,8 +225,8 @@ FAULTS: list[Fault] = [
         "torque-stimulus-sign",
         "sensor",
         "bench/sim/world.py",
-        "return self.physics.gravity_torque(state.q_rad) - state.applied_torque_nm",
-        "return self.physics.gravity_torque(state.q_rad) + state.applied_torque_nm",
+        "return [g - motor for g, motor in zip(gravity, applied_torque_nm, strict=True)]",
+        "return [g + motor for g, motor in zip(gravity, applied_torque_nm, strict=True)]",
     ),
     # --- metrics: thresholds and definitions ---
     *(
@@ -388,15 +388,15 @@ FAULTS: list[Fault] = [
         "trace-q-and-qd-swapped",
         "trace",
         "bench/episode/push.py",
-        'row[self._slices["q"]] = state.q_rad\n        row[self._slices["qd"]] = state.qdot_rad_s',
-        'row[self._slices["q"]] = state.qdot_rad_s\n        row[self._slices["qd"]] = state.q_rad',
+        "q, qdot = state.q_list, state.qdot_list",
+        "q, qdot = state.qdot_list, state.q_list",
     ),
     Fault(
         "trace-true-and-measured-torque-swapped",
         "trace",
         "bench/episode/push.py",
-        'row[self._slices["tau_meas"]] = self._tau_meas',
-        'row[self._slices["tau_true"]] = self._tau_meas',
+        "t, *force, *point, *q, *qdot, *q_ref, *tau_push, *tau_meas, *tau_est, *tau_cmd, *motor",
+        "t, *force, *point, *q, *qdot, *q_ref, *tau_meas, *tau_push, *tau_est, *tau_cmd, *motor",
     ),
     # --- the claim kinds and the metrics they read (tests/test_claims.py) ---
     Fault(

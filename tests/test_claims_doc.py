@@ -27,5 +27,8 @@ def test_the_generated_verdicts_cover_every_shipped_claim():
     files = shipped_claims_files()
     ids = [c.id for item in load_claims(files, controllers.params_for) for c in item.spec.claims]
     table = marked_blocks((ROOT / "docs" / "claims.md").read_text(encoding="utf-8"))["verdicts"]
-    rows = [line.split("|")[1].strip().removesuffix(" (calibration)") for line in table.splitlines()[2:]]
+    rows = [
+        line.split("|")[1].strip().removesuffix(" (prediction)").removesuffix(" (calibration)")
+        for line in table.splitlines()[2:]
+    ]
     assert rows == ids

@@ -34,6 +34,7 @@ from bench.spec.push import Scenario
 from bench.spec.robot import RobotDescriptor, load_robot
 from bench.spec.scenario import LoadedScenario
 from bench.spec.sensors import DEFAULT_SKIN_PROFILE, TORQUE_PROFILES, SkinProfile
+from bench.util.locks import file_lock
 
 # What a training reports as it goes: (stage, done, total), stage "session" per chunk, then "fit".
 TrainingProgress = Callable[[str, int, int], None]
@@ -283,5 +284,7 @@ def default_model(
     processes), then cached (one model per skin fingerprint and training)."""
     path = default_model_path(config, profile)
     if not path.exists():
-        train(config, profile, workers, progress).save(path)
+        with file_lock(path.with_name(path.name + ".lock")):  # another process may be training it right now
+            if not path.exists():
+                train(config, profile, workers, progress).save(path)
     return path
