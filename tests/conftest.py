@@ -60,3 +60,11 @@ def shipped_suite(tmp_path_factory) -> tuple[subprocess.CompletedProcess, Path]:
         timeout=1800,
     )
     return proc, out
+
+
+def pytest_collection_modifyitems(config, items):
+    """Under pytest-xdist (`-n 2 --dist loadgroup`), every test of the shipped suite's one run goes to one worker,
+    so that the session fixture runs once, not once per worker."""
+    for item in items:
+        if "shipped_suite" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.xdist_group("shipped_suite"))

@@ -85,7 +85,8 @@ filterwarnings =
 """
 
 
-def test_an_authors_suite_saves_metrics_beside_the_timing(pytester, capsys):
+def test_an_authors_suite_saves_metrics_beside_the_timing(pytester, capsys, monkeypatch):
+    monkeypatch.delenv("PYTEST_XDIST_WORKER", raising=False)  # the author's run is not one of ours (-n 2)
     pytester.makefile(".yaml", tiny=TINY)
     pytester.makeini(INI)
     pytester.makepyfile(test_author=AUTHOR_SUITE)

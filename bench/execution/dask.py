@@ -57,7 +57,7 @@ class DaskExecutor:
                 threads_per_worker=1,
                 processes=True,
                 host="127.0.0.1",
-                dashboard_address=None,
+                dashboard_address=":0",  # a free port: two clusters at once (parallel tests) never clash
             )
             self._client = Client(self._cluster)
         return self._client
