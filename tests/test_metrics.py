@@ -272,3 +272,28 @@ def test_overpowered_needs_five_saturated_samples_moving_with_the_push():
     assert overpowering(against, 0, 0.1, 0.3, effort) == (False, None)
     after = saturation_trace([0.0] * 28 + [30.0] * 10)  # saturated from sample 38 on: only 2 while it acts
     assert overpowering(after, 0, 0.1, 0.3, effort) == (False, None)
+
+
+def test_each_push_scored_on_its_own_samples_equals_scoring_on_the_whole_trace():
+    """push_record_fields scores each push on push_samples (its window, the grace and a sample each side): every
+    metric as on the whole trace (the mean's summation order may differ in the last bit)."""
+    from bench import controllers
+    from bench.episode.run import simulate
+    from bench.execution.suite import load_scenario
+    from bench.scoring.push import PushWindow, overpowering, push_metrics, push_samples
+    from tests.conftest import SCENARIOS
+
+    scenario = load_scenario(SCENARIOS / "ablations" / "ablation_pushes.yaml")
+    trace = simulate(scenario, controllers.make("admittance", scenario.robot), seed=0).trace
+    effort = [lim.effort_nm for lim in scenario.robot.limits]
+    for k, push in enumerate(scenario.spec.pushes):
+        near = push_samples(trace, push.start, push.end + 1.0)
+        assert len(near) < len(trace)
+        window = PushWindow(k, push.start, push.duration)
+        whole, part = push_metrics(trace, window), push_metrics(near, window)
+        assert whole.keys() == part.keys()
+        for key, value in whole.items():
+            assert part[key] == (pytest.approx(value, rel=1e-12) if isinstance(value, float) else value), key
+        assert overpowering(near, k, push.start, push.duration, effort) == overpowering(
+            trace, k, push.start, push.duration, effort
+        )

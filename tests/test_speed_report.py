@@ -49,9 +49,14 @@ def test_an_absolute_bound_is_judged_in_seconds():
     per = PERIODS_PER_ROUND
     times = {"test_plain_step_baseline": 30.0 * per, "test_render_fig5": 12.5e6}
     text, ok = ratio_report(bench_json(times))
-    assert "test_render_fig5: 12.50 s (absolute bound 20 s) PASS" in text.splitlines() and ok
+    assert "test_render_fig5: 12.50 s (absolute bound 20.00 s) PASS" in text.splitlines() and ok
     text, ok = ratio_report(bench_json({**times, "test_render_fig5": 21.0e6}))
-    assert "test_render_fig5: 21.00 s (absolute bound 20 s) FAIL" in text.splitlines() and not ok
+    assert "test_render_fig5: 21.00 s (absolute bound 20.00 s) FAIL" in text.splitlines() and not ok
+    worst = "test_forward_frame_saturated[fast-warm]"  # the skin frame's 0.2 ms budget, in microseconds
+    text, ok = ratio_report(bench_json({**times, worst: 190.0}))
+    assert f"{worst}: 190.0 us (absolute bound 200.0 us) PASS" in text.splitlines() and ok
+    text, ok = ratio_report(bench_json({**times, worst: 210.0}))
+    assert f"{worst}: 210.0 us (absolute bound 200.0 us) FAIL" in text.splitlines() and not ok
 
 
 def test_the_whole_run_and_the_writer_are_judged_at_most_their_bounds():

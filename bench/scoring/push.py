@@ -281,6 +281,16 @@ def _hand_fields(push) -> dict[str, Any]:
     }
 
 
+def push_samples(trace: Trace, start_s: float, until_s: float) -> Trace:
+    """The part of a trace a push's metrics read: its window and the response grace after it, with one sample more
+    on each side (a central difference's neighbours; a hand's first period may begin before its start). Every
+    push metric is the same on it as on the whole trace, and a long scenario's many pushes cost what they span."""
+    t = trace.t
+    first = max(0, int(np.searchsorted(t, start_s - 1e-9)) - 1)
+    stop = min(len(t), int(np.searchsorted(t, until_s + 1e-9)) + 1)
+    return trace.samples(first, stop)
+
+
 def push_record_fields(result, scenario, thresholds: Thresholds = DEFAULT_THRESHOLDS) -> dict[str, Any]:
     """A push run's metric fields of its record: false motion, and per push its fields and every metric (all
     null when the run was skipped or failed before its first sample)."""
@@ -303,11 +313,12 @@ def push_record_fields(result, scenario, thresholds: Thresholds = DEFAULT_THRESH
         }
         if trace is not None and len(trace) > 0:
             move_s = push.move_duration_s if push.is_hand else None
-            entry.update(push_metrics(trace, PushWindow(index, push.start, push.duration, move_s), thresholds))
+            near = push_samples(trace, push.start, push.end + thresholds.response_grace_s)
+            entry.update(push_metrics(near, PushWindow(index, push.start, push.duration, move_s), thresholds))
             if push.is_hand:
-                entry.update(hand_metrics(trace, index, push.start, push.target_m))
+                entry.update(hand_metrics(near, index, push.start, push.target_m))
             entry["overpowered"], entry["overpowered_at_s"] = overpowering(
-                trace, index, push.start, push.duration, effort, thresholds
+                near, index, push.start, push.duration, effort, thresholds
             )
         else:
             entry.update(dict.fromkeys(PUSH_METRIC_KEYS))

@@ -61,7 +61,18 @@ class Trace:
 
     def head(self, n: int) -> Trace:
         """The first n samples (a run that ended early keeps what it recorded)."""
-        return Trace({name: values[:n] for name, values in self.columns.items()})
+        return self.samples(0, n)
+
+    def samples(self, first: int, stop: int) -> Trace:
+        """Samples first .. stop - 1, as views (an allocated trace's stay one matrix, for `stack`)."""
+        part = Trace({name: values[first:stop] for name, values in self.columns.items()})
+        if self.rows is not None:
+            part.rows = self.rows[first:stop]
+            part._allocated = {  # the columns still the matrix's (not replaced since allocate)
+                name: part.columns[name] for name, column in self._allocated.items() if self.columns[name] is column
+            }
+            part._allocated_index = self._allocated_index
+        return part
 
     def to_csv_text(self) -> str:
         """The trace as CSV: a header of the column names, then a row per sample in CSV_FORMAT (the text of

@@ -27,7 +27,15 @@ from bench.spec.sensors import TORQUE_PROFILES
 from bench.util.constants import PHYSICS_RATE_HZ
 
 BOUNDS = {"position": 2.0, "admittance": 2.5, "skin": 3.5, "hybrid": 4.5}
-ABSOLUTE_BOUNDS_S = {"test_render_fig5": 20.0}  # issue 14: fig5's four controllers rendered at 10 fps
+ABSOLUTE_BOUNDS_S = {
+    "test_render_fig5": 20.0,  # issue 14: fig5's four controllers rendered at 10 fps
+    # issue 13: a skin frame's forward model, the worst case (three saturated 40 mm contacts) and a fingertip
+    "test_forward_frame_saturated[fast-warm]": 200e-6,
+    "test_forward_frame_saturated[fast-warm-new-pressure]": 200e-6,
+    "test_forward_frame_saturated[fast-cold]": 200e-6,
+    "test_fast_forward_model[worst-3x40mm]": 200e-6,
+    "test_fast_forward_model[fingertip-10mm]": 200e-6,
+}
 # Figures a benchmark measures itself (in its extra_info), lower being better: name -> (figure, bound, unit).
 MEASURED_BOUNDS = {
     "test_whole_run": ("ratio", 1.15, "x"),  # a whole run through the serial executor over its episode alone
@@ -177,7 +185,7 @@ def ratio_report(results: dict) -> tuple[str, bool]:
             bound_s = ABSOLUTE_BOUNDS_S[name]
             verdict = "PASS" if median <= bound_s else "FAIL"
             ok = ok and verdict == "PASS"
-            lines.append(f"{name}: {median:.2f} s (absolute bound {bound_s:g} s) {verdict}")
+            lines.append(f"{name}: {_duration(median)} (absolute bound {_duration(bound_s)}) {verdict}")
             continue
         if not name.startswith(PERIOD_TEST):
             lines.append(f"{name}: {median * 1e6:.1f} us (absolute, not a ratio)")
@@ -194,6 +202,11 @@ def ratio_report(results: dict) -> tuple[str, bool]:
             line += f"; {(median - floor) / per * 1e6:.1f} us above the floor ({(median - floor) / base:.2f} baselines)"
         lines.append(line)
     return "\n".join(lines), ok
+
+
+def _duration(seconds: float) -> str:
+    """Seconds as `2.48 s` or, under a second, `167.3 us`."""
+    return f"{seconds:.2f} s" if seconds >= 1.0 else f"{seconds * 1e6:.1f} us"
 
 
 def main(argv: list[str] | None = None) -> int:
