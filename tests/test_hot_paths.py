@@ -275,15 +275,29 @@ def test_the_command_check_rejects_exactly_the_non_finite_or_misshapen(values, o
         check_command(command, "joint_position", 2)
 
 
-def test_a_hands_contact_motion_without_the_direction_is_the_same_motion():
+def test_a_hands_contact_point_velocity_and_direction_against_pybullet():
+    """World.hand_contact: the point and direction from the link's pose, the velocity a finite difference of the
+    point over the joints' motion, and the turned contact applies the given world direction."""
     with World(load_robot("jaco2dof")) as world:
         contact = world.contact_geometry(0.35, 90.0, 10.0, 5.0)
-        world.physics.reset_joints(np.array([0.4, -0.7]))
+        q, qdot, h = np.array([0.4, -0.7]), [0.3, -0.2], 1e-3  # the poses carry ~1e-8 m of noise
+
+        def point_at(q_rad):
+            world.physics.reset_joints(q_rad)
+            world.joint_states()  # a state read: the frames of the new pose
+            origin, rotation = world.link_pose()
+            return origin + rotation @ contact.point_local
+
+        numeric = (point_at(q + h * np.array(qdot)) - point_at(q - h * np.array(qdot))) / (2 * h)
+        world.physics.reset_joints(q)
         state = world.joint_states()
-        qdot = [0.3, -0.2]
-        point, velocity, direction = world.contact_motion(contact, qdot)
-        assert world.contact_motion(contact, qdot, direction=False) == (point, velocity, None)
+        point, velocity, direction, turned = world.hand_contact(contact, qdot)
         origin, rotation = world.link_pose()
-        np.testing.assert_allclose(direction, rotation @ contact.direction_local, atol=1e-15)
         np.testing.assert_allclose(point, origin + rotation @ contact.point_local, atol=1e-15)
+        np.testing.assert_allclose(direction, rotation @ contact.direction_local, atol=1e-15)
+        np.testing.assert_allclose(velocity, numeric, rtol=1e-3)
+        d0 = [0.0, 0.6, 0.8]
+        *_, turned = world.hand_contact(contact, qdot, d0)
+        np.testing.assert_allclose(rotation @ turned.direction_local, d0, atol=1e-7)  # R^T d turned back
+        assert turned.point_list == contact.point_list
         assert state.q_list == [0.4, -0.7]

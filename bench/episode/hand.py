@@ -10,14 +10,12 @@ speed x 10 ms, a few hundredths of a radian).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 from bench.spec.hand import hand_force_n, minimum_jerk
-from bench.util.vectors import dot
 
 
-@dataclass
-class HandSample:
+class HandSample(NamedTuple):
     """The hand at one control sample, as the trace records it: all along d0 from p0."""
 
     force_n: float
@@ -40,16 +38,15 @@ class HandPush:
         self.origin_m: list[float] | None = None  # p0, world
         self.direction: list[float] | None = None  # d0, world unit vector
 
-    def sample(
-        self, t: float, point_m: list[float], velocity_m_s: list[float], direction: list[float] | None
-    ) -> HandSample:
+    def sample(self, t: float, point_m: list[float], velocity_m_s: list[float], direction: list[float]) -> HandSample:
         """The hand's force for the period starting at t, from the contact point's world position and velocity;
-        `direction` is the push's world force direction now, taken as d0 at the first call (needed only then)."""
+        `direction` is the push's world force direction, taken as d0 at the first call (p0 likewise)."""
         if self.origin_m is None:
             self.origin_m, self.direction = list(point_m), list(direction)
         (dx, dy, dz), (ox, oy, oz), (px, py, pz) = self.direction, self.origin_m, point_m
+        vx, vy, vz = velocity_m_s
         displacement = (px - ox) * dx + (py - oy) * dy + (pz - oz) * dz
-        speed = dot(velocity_m_s, self.direction)
+        speed = vx * dx + vy * dy + vz * dz
         target, target_speed = minimum_jerk(t - self.start_s, self.move_s, self.distance_m)
         force = hand_force_n(
             target,

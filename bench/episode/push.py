@@ -214,12 +214,11 @@ class PushTask(Task):
             hand = self.hands.get(i)
             if hand is None:
                 continue
-            # d0 is caught at the hand's first sample; after it the world direction now is not needed
-            point, velocity, direction = self.world.contact_motion(
-                self.contacts[i], state.qdot_list, direction=hand.direction is None
+            # d0 is the contact's world direction at the hand's first sample, and the hand's from then on
+            point, velocity, direction, self.contacts[i] = self.world.hand_contact(
+                self.contacts[i], state.qdot_list, hand.direction
             )
             sample = hand.sample(t, point, velocity, direction)
-            self.contacts[i] = self.world.with_world_direction(self.contacts[i], hand.direction)
             self.pushes[i].hold(k * self.substeps, self.substeps, sample.force_n)
             self._hand_samples[i] = sample
 

@@ -138,30 +138,31 @@ class World:
             self._frames_now = (origins, axes, states[link][4], rotations[link])
         return self._frames_now
 
-    def contact_motion(
-        self, contact: ContactGeometry, qdot_rad_s: list[float], *, direction: bool = True
-    ) -> tuple[list[float], list[float], list[float] | None]:
-        """(point, velocity, force direction) of a contact in the world at the current pose: the velocity of a
-        point on the link is the sum over the (revolute) joints of qd_j a_j x (p - o_j); the direction None unless
-        asked for."""
-        origins, axes, (lx, ly, lz), link_rotation = self._frames()
-        ox, oy, oz = rotate(link_rotation, contact.point_list)
-        px, py, pz = lx + ox, ly + oy, lz + oz
+    def hand_contact(
+        self, contact: ContactGeometry, qdot_rad_s: list[float], direction: list[float] | None = None
+    ) -> tuple[list[float], list[float], list[float], ContactGeometry]:
+        """A hand's period from one frame lookup: (point, velocity, direction, the contact turned to it), in the world
+        at the current pose. The velocity of a point on the link is the sum over the (revolute) joints of
+        qd_j a_j x (p - o_j); the force direction is `direction` (a hand's d0) or, if None, the contact's own
+        direction in the world now; the contact returned applies it (its link-frame direction R^T d)."""
+        origins, axes, (lx, ly, lz), rows = self._frames()
+        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rows
+        cx, cy, cz = contact.point_list
+        px = lx + r00 * cx + r01 * cy + r02 * cz
+        py = ly + r10 * cx + r11 * cy + r12 * cz
+        pz = lz + r20 * cx + r21 * cy + r22 * cz
         vx = vy = vz = 0.0
         for qd, (jx, jy, jz), (ax, ay, az) in zip(qdot_rad_s, origins, axes, strict=True):
             rx, ry, rz = px - jx, py - jy, pz - jz
             vx += qd * (ay * rz - az * ry)
             vy += qd * (az * rx - ax * rz)
             vz += qd * (ax * ry - ay * rx)
-        return [px, py, pz], [vx, vy, vz], rotate(link_rotation, contact.direction_list) if direction else None
-
-    def with_world_direction(self, contact: ContactGeometry, direction: list[float]) -> ContactGeometry:
-        """The contact with its force turned to a world direction at the current pose (its link-frame direction
-        re-derived from the link's rotation now: R^T d)."""
-        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = self._frames()[3]
+        if direction is None:
+            direction = rotate(rows, contact.direction_list)
         dx, dy, dz = direction
         local = [r00 * dx + r10 * dy + r20 * dz, r01 * dx + r11 * dy + r21 * dz, r02 * dx + r12 * dy + r22 * dz]
-        return ContactGeometry(contact.point_local, contact.point_from_com, local, contact.point_list)
+        turned = ContactGeometry(contact.point_local, contact.point_from_com, local, contact.point_list)
+        return [px, py, pz], [vx, vy, vz], direction, turned
 
     def link_pose(self, link: int | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(origin, rotation) of a link's URDF frame in the world (default: the pushed link)."""
