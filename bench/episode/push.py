@@ -209,18 +209,16 @@ class PushTask(Task):
     def _drive_hands(self, k: int, t: float, state: JointStates) -> None:
         """Each acting hand's force for period k, from its contact point's state now, held over the period's
         steps along the hand's world direction d0."""
-        self._hand_samples = {}
+        samples = self._hand_samples = {}
+        hands, contacts, qdot, first_step = self.hands, self.contacts, state.qdot_list, k * self.substeps
         for i in self._acting[k]:
-            hand = self.hands.get(i)
+            hand = hands.get(i)
             if hand is None:
                 continue
             # d0 is the contact's world direction at the hand's first sample, and the hand's from then on
-            point, velocity, direction, self.contacts[i] = self.world.hand_contact(
-                self.contacts[i], state.qdot_list, hand.direction
-            )
-            sample = hand.sample(t, point, velocity, direction)
-            self.pushes[i].hold(k * self.substeps, self.substeps, sample.force_n)
-            self._hand_samples[i] = sample
+            point, velocity, direction, contacts[i] = self.world.hand_contact(contacts[i], qdot, hand.direction)
+            samples[i] = sample = hand.sample(t, point, velocity, direction)
+            self.pushes[i].hold(first_step, self.substeps, sample.force_n)
 
     def _patches_at(self, k: int) -> list[Patch]:
         """The contact patches on the skin-covered section of the pushes acting at sample k (seen by the EIT
@@ -291,7 +289,7 @@ class PushTask(Task):
                 u, v, pressure = self._skin_index[i]
                 row[u], row[v], row[pressure] = patch.u_m, patch.v_m, patch.pressure_pa
         for i, hand in self._hand_samples.items():
-            row[self._hand_slices[i]] = (hand.target_m, hand.target_speed_m_s, hand.displacement_m, hand.speed_m_s)
+            row[self._hand_slices[i]] = hand[1:]  # target, its speed, the contact point's displacement and speed
         self._tau_push = tau_push if active else None  # what drives the next period
         self._track_overpowering(motor, qdot, self._tau_push)
         for name, value in command.extras.items():
