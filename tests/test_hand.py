@@ -341,17 +341,3 @@ def test_compare_flags_a_hand_that_no_longer_gets_there(tmp_path, capsys):
     assert regressions == {"time_to_target_s", "final_error_m", "hand_peak_force_n"}
     code, out, _ = run_compare(capsys, base, base)
     assert code == 0
-
-
-def test_the_hands_per_period_law_is_the_spec_law():
-    """HandPush.force_for, the per-period hot path, gives hand_force_n's value for the hand's parameters."""
-    from bench.episode.hand import HandPush
-
-    push = load_scenario(HAND_DIR / "hand_tip_left_light.yaml").spec.pushes[0]
-    hand = HandPush(push)
-    rng = np.random.default_rng(0)
-    for target, target_speed, disp, speed in rng.uniform(-0.2, 0.2, size=(500, 4)):
-        expected = hand_force_n(
-            target, target_speed, disp, speed, stiffness_n_m=400.0, damping_ns_m=15.0, strength_n=push.peak
-        )
-        assert hand.force_for(target, target_speed, disp, speed) == expected

@@ -7,6 +7,7 @@ from __future__ import annotations
 from typing import Any
 
 from bench.spec.kinds import CONTACT, KINDS, PUSH, record_kind
+from bench.spec.pushes import HAND_PROFILE
 
 
 def _fmt(value: Any, spec: str) -> str:
@@ -107,7 +108,7 @@ def hand_table(runs: list[dict[str, Any]], controllers: list[str]) -> str:
     for scenario in dict.fromkeys(r["scenario"] for r in runs):
         template = next(r for r in runs if r["scenario"] == scenario)
         for push in template["pushes"]:
-            if push.get("profile") != "hand":
+            if push.get("profile") != HAND_PROFILE:
                 continue
             row = [scenario, str(push["index"]), f"{push['target_m'] * 1000:.0f} / {push['peak']:.0f}"]
             for name in controllers:

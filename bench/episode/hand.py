@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-from bench.spec.hand import minimum_jerk
+from bench.spec.hand import hand_force_n, minimum_jerk
 
 
 class HandSample(NamedTuple):
@@ -48,10 +48,13 @@ class HandPush:
         displacement = (px - ox) * dx + (py - oy) * dy + (pz - oz) * dz
         speed = vx * dx + vy * dy + vz * dz
         target, target_speed = minimum_jerk(t - self.start_s, self.move_s, self.distance_m)
-        force = self.force_for(target, target_speed, displacement, speed)
+        force = hand_force_n(
+            target,
+            target_speed,
+            displacement,
+            speed,
+            stiffness_n_m=self.stiffness_n_m,
+            damping_ns_m=self.damping_ns_m,
+            strength_n=self.strength_n,
+        )
         return HandSample(force, target, target_speed, displacement, speed)
-
-    def force_for(self, target_m: float, target_speed_m_s: float, displacement_m: float, speed_m_s: float) -> float:
-        """bench.spec.hand.hand_force_n with this hand's parameters (a test holds the two equal)."""
-        force = self.stiffness_n_m * (target_m - displacement_m) + self.damping_ns_m * (target_speed_m_s - speed_m_s)
-        return min(max(force, 0.0), self.strength_n)

@@ -20,7 +20,7 @@ from bench.reporting.stats import Spread, by_seed
 from bench.reporting.style import ONSET_COLOUR, PUSH_SHADE, TRUTH_COLOUR
 from bench.sim.trace import Trace
 from bench.spec.kinds import PUSH
-from bench.spec.pushes import CLASS_NAMES
+from bench.spec.pushes import CLASS_NAMES, HAND_PROFILE
 from bench.util.figures import new_figure, new_stacked_figure
 
 
@@ -142,7 +142,7 @@ def hand_figure(
 ) -> Figure | None:
     """Per hand push, on one time axis: the hand's target (black, dashed) and each controller's contact point,
     along the hand's direction from where it started; below, the hand's force. None without hand pushes."""
-    hands = [p["index"] for p in pushes if p.get("profile") == "hand"]
+    hands = [p["index"] for p in pushes if p.get("profile") == HAND_PROFILE]
     if not hands:
         return None
     fig = new_stacked_figure(11.0, 1.4 + 3.2 * len(hands), top_in=0.4, bottom_in=0.8)

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from bench.reporting.load import Run, finite
+from bench.spec.pushes import HAND_PROFILE
 
 
 @dataclass(frozen=True)
@@ -87,7 +88,7 @@ def group_seed_stats(runs: list[Run]) -> dict[str, float | None]:
 def hand_seed_stats(runs: list[Run]) -> dict[str, float | None]:
     """One seed's effort figures over the hand pushes of these runs: how many reached their goal, and the medians
     of the time it took (over those that did), the final error, the work, the impulse and the peak force."""
-    hands = [p for run in runs for p in run.pushes if p.get("profile") == "hand"]
+    hands = [p for run in runs for p in run.pushes if p.get("profile") == HAND_PROFILE]
     reached = [p for p in hands if p.get("time_to_target_s") is not None]
     stats: dict[str, float | None] = {"hand_pushes": float(len(hands)), "hand_reached": float(len(reached))}
     stats["time_to_target_s"] = median_or_none(push_values(reached, "time_to_target_s", responded_only=False))

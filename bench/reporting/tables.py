@@ -16,7 +16,7 @@ from bench.reporting.stats import (
     status_note,
 )
 from bench.spec.kinds import CONTACT, PUSH
-from bench.spec.pushes import DIRECTIONS_DEG
+from bench.spec.pushes import DIRECTIONS_DEG, HAND_PROFILE
 from bench.util.text import seeds_text
 
 _DIRECTION_NAMES = {deg: name for name, deg in DIRECTIONS_DEG.items()}
@@ -40,7 +40,7 @@ def push_label(push: dict[str, Any]) -> str:
     where = "?" if location is None else f"{location:.2f} m"
     peak = finite(push.get("peak"))
     force = f"{'?' if peak is None else f'{peak:g}'} N"
-    force = f"a hand of {force}" if push.get("profile") == "hand" else force  # its strength, not its force
+    force = f"a hand of {force}" if push.get("profile") == HAND_PROFILE else force  # its strength, not its force
     return f"{force} at {where}, {direction_name(push.get('direction_deg'))}"
 
 
@@ -161,7 +161,7 @@ def hand_effort_table(runs: Sequence[Run], controllers: Sequence[str]) -> Table 
     for scenario in scenarios:
         mine = [r for r in runs if r.scenario == scenario]
         template = next((r for r in mine if r.pushes), None)
-        for push in [p for p in (template.pushes if template else []) if p.get("profile") == "hand"]:
+        for push in [p for p in (template.pushes if template else []) if p.get("profile") == HAND_PROFILE]:
             cells = [_hand_cell([r for r in mine if r.controller == c], push["index"]) for c in controllers]
             what = f"{push_label(push)}, goal {push['target_m'] * 1000:.0f} mm"
             rows.append(((scenario,) if len(scenarios) > 1 else ()) + (str(push["index"]), what, *cells))

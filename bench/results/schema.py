@@ -72,10 +72,12 @@ PUSH_METRIC_KEYS = (
 )
 # The effort metrics of a hand push (null for a scripted one; bench.scoring.hand).
 HAND_METRIC_KEYS = ("human_work_j", "human_impulse_ns", "hand_peak_force_n", "time_to_target_s", "final_error_m")
-# A push's own fields, as each push entry repeats them (a hand's four are null for a scripted push).
+# A hand push's own fields (bench.spec.push.Push), null in a scripted push's entry.
+HAND_FIELDS = ("target_m", "move_s", "hand_stiffness_n_m", "hand_damping_ns_m")
+# A push's own fields, as each push entry repeats them.
 PUSH_FIELDS = (
     "index", "start", "duration", "peak", "location", "direction_deg", "profile", "contact_radius", "shear_deg",
-    "tilt_deg", "target_m", "move_s", "hand_stiffness_n_m", "hand_damping_ns_m",
+    "tilt_deg", *HAND_FIELDS,
 )  # fmt: skip
 # Every contact-task metric, in the order of a contact run's `contact` entry.
 CONTACT_METRIC_KEYS = (

@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from bench.results.schema import PUSH_METRIC_KEYS
+from bench.results.schema import HAND_FIELDS, PUSH_METRIC_KEYS
 from bench.scoring.hand import hand_metrics
 from bench.sim.trace import Trace
 from bench.spec.pushes import CLASS_NAMES, dominant_class, push_window
@@ -272,7 +272,7 @@ def false_motion_deg(trace: Trace, first_push_start: float | None) -> float | No
 def _hand_fields(push) -> dict[str, Any]:
     """A hand push's own fields as it ran (defaults filled in); null for a scripted push."""
     if not push.is_hand:
-        return dict.fromkeys(("target_m", "move_s", "hand_stiffness_n_m", "hand_damping_ns_m"))
+        return dict.fromkeys(HAND_FIELDS)
     return {
         "target_m": push.target_m,
         "move_s": push.move_duration_s,

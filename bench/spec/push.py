@@ -11,6 +11,7 @@ from typing import Any, Literal
 import pydantic
 from pydantic import Field, model_validator
 
+from bench.results.schema import HAND_FIELDS
 from bench.spec.hand import HAND_DAMPING_NS_M, HAND_STIFFNESS_N_M
 from bench.spec.pushes import DIRECTIONS_DEG, HAND_PROFILE, PROFILES
 from bench.spec.robot import RobotDescriptor
@@ -29,7 +30,6 @@ PUSH_SENSORS = ("torque", "skin", "taxels")  # the sensors of a push scenario's 
 DirectionName = Literal["up", "down", "left", "right", "up-left", "up-right", "down-left", "down-right"]
 ProfileName = Literal["step", "ramp", "trapezoid", "half-sine", "hand"]
 assert set(ProfileName.__args__) == {*PROFILES, HAND_PROFILE}, "profile names and the profile registry must agree"
-HAND_FIELDS = ("target_m", "move_s", "hand_stiffness_n_m", "hand_damping_ns_m")  # a hand push's own fields
 MAX_TARGET_M = 0.5
 
 
