@@ -37,8 +37,16 @@ def test_control_period(benchmark, controller):
 @pytest.mark.parametrize("controller", ["admittance", "hybrid"])
 def test_hand_period(benchmark, controller):
     """The same control period with hand pushes: the hand's force from the contact point's state every period
-    (a position and a torque mode controller; bound: at most 10% over the scripted push's period)."""
+    (a position and a torque mode controller; bound: at most 10% over its replay, test_hand_replay_period)."""
     with ControlPeriodBench(controller, hand=True) as bench:
+        benchmark(bench.period)
+
+
+@pytest.mark.parametrize("controller", ["admittance", "hybrid"])
+def test_hand_replay_period(benchmark, controller):
+    """The hand's reference: the same hand episode's forces and contacts replayed, no hand computed (the same
+    physics bit for bit; bench.testing.hand_replay), so the hand period over it is the hand's own cost."""
+    with ControlPeriodBench(controller, replay=True) as bench:
         benchmark(bench.period)
 
 

@@ -19,6 +19,7 @@ from bench.scoring.hand import hand_metrics, human_impulse_ns, human_work_j, tim
 from bench.scoring.push import PushWindow, push_metrics
 from bench.sim.trace import Trace
 from bench.spec.hand import HAND_DAMPING_NS_M, HAND_STIFFNESS_N_M, hand_force_n, minimum_jerk
+from bench.testing.hand_replay import record_hand_episode, replay_task
 from tests.conftest import SCENARIOS
 from tests.test_scenario_validation import PROBLEM, all_problems
 
@@ -341,3 +342,33 @@ def test_compare_flags_a_hand_that_no_longer_gets_there(tmp_path, capsys):
     assert regressions == {"time_to_target_s", "final_error_m", "hand_peak_force_n"}
     code, out, _ = run_compare(capsys, base, base)
     assert code == 0
+
+
+@pytest.mark.parametrize("controller", ["admittance", "hybrid"])
+def test_the_hand_episode_replayed_without_its_hands_is_the_same_episode(controller):
+    """The hand benchmark's reference (bench.testing.hand_replay): the recorded forces and contacts replayed, no hand
+    computed, give every other column bit for bit, so the hand period's time over the replay's is the hand's cost."""
+    scenario = load_scenario(HAND_DIR / "hand_tip_left_firm.yaml")
+    recording, trace = record_hand_episode(scenario, controller)
+    made = controllers.make(controller, scenario.robot, None, scenario.sensor_profiles)
+    with Episode(scenario, made, seed=0, task_class=replay_task(recording)) as episode:
+        episode.run()
+        replayed = episode.trace
+    assert np.ptp(trace["q1"]) > 0.05  # the arm moves
+    for name in trace.columns:
+        if not name.startswith("hand"):
+            np.testing.assert_array_equal(replayed[name], trace[name], err_msg=name)
+    assert np.all(np.isnan(replayed["hand0_disp_m"]))  # the replay computed no hand
+
+
+def test_the_hands_columns_are_in_a_trace_read_mid_episode():
+    """The hands' columns are written when the trace is read (off the per-period path), also part way through."""
+    with _episode("hand_mid_up_firm", "admittance") as episode:
+        for _ in range(150):
+            episode.step()
+        early = episode.trace
+        episode.run()
+        full = episode.trace
+    assert len(early) == 150 and np.isfinite(early["hand0_disp_m"]).sum() > 50
+    for name in ("hand0_target_m", "hand0_target_speed_m_s", "hand0_disp_m", "hand0_speed_m_s"):
+        np.testing.assert_array_equal(early[name], full[name][:150])

@@ -276,8 +276,9 @@ def test_the_command_check_rejects_exactly_the_non_finite_or_misshapen(values, o
 
 
 def test_a_hands_contact_point_velocity_and_direction_against_pybullet():
-    """World.hand_contact: the point and direction from the link's pose, the velocity a finite difference of the
-    point over the joints' motion, and the turned contact applies the given world direction."""
+    """World.contact_in_world: the point and direction from the link's pose; World.hand_contact: the displacement
+    and speed along a world direction, the speed that of a finite difference of the point over the joints' motion
+    (along each axis, so the whole velocity), and the turned contact applies the direction."""
     with World(load_robot("jaco2dof")) as world:
         contact = world.contact_geometry(0.35, 90.0, 10.0, 5.0)
         q, qdot, h = np.array([0.4, -0.7]), [0.3, -0.2], 1e-3  # the poses carry ~1e-8 m of noise
@@ -291,13 +292,18 @@ def test_a_hands_contact_point_velocity_and_direction_against_pybullet():
         numeric = (point_at(q + h * np.array(qdot)) - point_at(q - h * np.array(qdot))) / (2 * h)
         world.physics.reset_joints(q)
         state = world.joint_states()
-        point, velocity, direction, turned = world.hand_contact(contact, qdot)
+        point, direction = world.contact_in_world(contact)
         origin, rotation = world.link_pose()
         np.testing.assert_allclose(point, origin + rotation @ contact.point_local, atol=1e-15)
         np.testing.assert_allclose(direction, rotation @ contact.direction_local, atol=1e-15)
+        assert world.hand_contact(contact, qdot, point, direction)[0] == 0.0  # at p0 itself
+        p0 = [point[0] - 0.01, point[1] + 0.02, point[2]]
+        velocity = []
+        for axis in np.eye(3).tolist():
+            displacement, speed, turned = world.hand_contact(contact, qdot, p0, axis)
+            assert displacement == pytest.approx((np.array(point) - p0) @ axis, abs=1e-15)
+            np.testing.assert_allclose(rotation @ turned.direction_local, axis, atol=1e-7)  # R^T d turned back
+            assert turned.point_list == contact.point_list
+            velocity.append(speed)
         np.testing.assert_allclose(velocity, numeric, rtol=1e-3)
-        d0 = [0.0, 0.6, 0.8]
-        *_, turned = world.hand_contact(contact, qdot, d0)
-        np.testing.assert_allclose(rotation @ turned.direction_local, d0, atol=1e-7)  # R^T d turned back
-        assert turned.point_list == contact.point_list
         assert state.q_list == [0.4, -0.7]

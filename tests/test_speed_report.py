@@ -72,3 +72,24 @@ def test_the_whole_run_and_the_writer_are_judged_at_most_their_bounds():
     assert ok is False
     results["benchmarks"][2]["extra_info"]["worst_ms_per_run"] = 0.4
     assert ratio_report(results)[1] is True
+
+
+def test_a_hand_period_is_judged_against_its_replay_and_shown_against_the_scripted_period():
+    per = PERIODS_PER_ROUND
+    times = {
+        "test_plain_step_baseline": 30.0 * per,
+        "test_control_period[admittance]": 80.0 * per,
+        "test_hand_replay_period[admittance]": 84.0 * per,
+        "test_hand_period[admittance]": 90.0 * per,
+    }
+    text, ok = ratio_report(bench_json(times))
+    lines = dict(line.split(": ", 1) for line in text.splitlines())
+    assert lines["test_hand_period[admittance]"] == (
+        "90.0 us a period, 1.07x its replay (bound 1.1) PASS; 1.12x the scripted push's period"
+    )
+    assert lines["test_hand_replay_period[admittance]"].startswith("84.0 us a period (the hand episode replayed")
+    assert ok is False  # the control period's own bound (2.67x) fails
+    text, _ = ratio_report(bench_json({**times, "test_hand_period[admittance]": 93.0 * per}))
+    assert "1.11x its replay (bound 1.1) FAIL" in text
+    times.pop("test_control_period[admittance]")
+    assert ratio_report(bench_json(times))[1] is True

@@ -28,7 +28,7 @@ class HandSample(NamedTuple):
 class HandPush:
     """One `profile: hand` push's state over an episode."""
 
-    def __init__(self, push) -> None:
+    def __init__(self, push, periods: range, rate_hz: float) -> None:
         self.start_s = push.start
         self.move_s = push.move_duration_s
         self.distance_m = push.target_m
@@ -37,24 +37,24 @@ class HandPush:
         self.strength_n = push.peak
         self.origin_m: list[float] | None = None  # p0, world
         self.direction: list[float] | None = None  # d0, world unit vector
+        # the target's path at the samples t_k = k / rate of the periods it acts in, laid out once
+        self._path = {k: minimum_jerk(k / rate_hz - self.start_s, self.move_s, self.distance_m) for k in periods}
+        self.first_period = periods.start
+        self.samples: list[HandSample] = []  # one a period from first_period on, the trace's columns written later
 
-    def sample(self, t: float, point_m: list[float], velocity_m_s: list[float], direction: list[float]) -> HandSample:
-        """The hand's force for the period starting at t, from the contact point's world position and velocity;
-        `direction` is the push's world force direction, taken as d0 at the first call (p0 likewise)."""
-        if self.origin_m is None:
-            self.origin_m, self.direction = list(point_m), list(direction)
-        (dx, dy, dz), (ox, oy, oz), (px, py, pz) = self.direction, self.origin_m, point_m
-        vx, vy, vz = velocity_m_s
-        displacement = (px - ox) * dx + (py - oy) * dy + (pz - oz) * dz
-        speed = vx * dx + vy * dy + vz * dz
-        target, target_speed = minimum_jerk(t - self.start_s, self.move_s, self.distance_m)
+    def sample(self, k: int, displacement_m: float, speed_m_s: float) -> HandSample:
+        """The hand's force for period k (the next after the last sampled), from the contact point's displacement
+        from p0 and speed along d0 at its start (World.hand_contact); kept in `samples`."""
+        target, target_speed = self._path[k]
         force = hand_force_n(
             target,
             target_speed,
-            displacement,
-            speed,
+            displacement_m,
+            speed_m_s,
             stiffness_n_m=self.stiffness_n_m,
             damping_ns_m=self.damping_ns_m,
             strength_n=self.strength_n,
         )
-        return HandSample(force, target, target_speed, displacement, speed)
+        sample = HandSample(force, target, target_speed, displacement_m, speed_m_s)
+        self.samples.append(sample)
+        return sample

@@ -88,6 +88,10 @@ class Task(ABC):
     def advance(self, k: int) -> None:
         """The physics steps of control period k."""
 
+    def recorded(self, n: int) -> Trace:
+        """The trace's first n samples (a task that buffers some columns writes them here first)."""
+        return self.trace.head(n)
+
     def speed_excused(self, state: JointStates) -> bool:
         """Whether a joint faster than the state guard's cap in this state is an outcome of the task (a person
         overpowering the arm), not a blown-up simulation."""
@@ -100,10 +104,19 @@ class Task(ABC):
 class Episode:
     """One episode in a fresh world; `step()` advances it one control period, so a failure keeps the trace so far.
 
+    `task_class` replaces the kind's Task (a subclass; the benchmarks replay recorded hand pushes with one).
     Raises ValueError for a controller rate that does not divide the physics rate and ControllerFailed when the
     controller cannot take this task's commands or fails in reset (the world is closed then)."""
 
-    def __init__(self, scenario: LoadedScenario, controller, *, seed: int | np.random.SeedSequence, gui: bool = False):
+    def __init__(
+        self,
+        scenario: LoadedScenario,
+        controller,
+        *,
+        seed: int | np.random.SeedSequence,
+        gui: bool = False,
+        task_class=None,
+    ):
         self.scenario = scenario
         self.controller = controller
         rate = controller.rate_hz
@@ -113,7 +126,7 @@ class Episode:
         self.n_samples = round(scenario.spec.duration * rate)
         self.samples_done = 0
         kind = scenario.kind_spec
-        task_class = kind.entry("task")
+        task_class = kind.entry("task") if task_class is None else task_class  # benchmarks substitute a subclass
         if controller.command_kind not in task_class.command_kinds:
             accepted = ", ".join(sorted(task_class.command_kinds))
             raise ControllerFailed(
@@ -146,7 +159,7 @@ class Episode:
     @property
     def trace(self) -> Trace:
         """The samples recorded so far."""
-        return self.task.trace.head(self.samples_done)
+        return self.task.recorded(self.samples_done)
 
     @property
     def done(self) -> bool:

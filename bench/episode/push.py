@@ -16,7 +16,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from bench.episode.hand import HandPush, HandSample
+from bench.episode.hand import HandPush
 from bench.episode.loop import Task
 from bench.sensors.contact import Patch, PatchSite, sheet_of
 from bench.sim.interface import Command, Observation
@@ -72,6 +72,10 @@ class PushForce:
 
     def hold(self, first_step: int, n_steps: int, force_n: float) -> None:
         """Set the force of steps first_step .. first_step + n_steps - 1 within the window (a zero-order hold)."""
+        j = first_step - self.first_step
+        if j >= 0 and j + n_steps <= len(self.forces):  # the usual period: wholly inside the window
+            self.forces[j : j + n_steps] = [force_n] * n_steps
+            return
         lo = max(0, first_step - self.first_step)
         hi = min(len(self.forces), first_step + n_steps - self.first_step)
         self.forces[lo:hi] = [force_n] * max(0, hi - lo)
@@ -113,11 +117,14 @@ class PushTask(Task):
         self.pushes = [PushForce.of(p, self.n_samples * self.substeps) for p in pushes]
         # The pushes acting at some physics step of each control period, found once.
         self._acting: list[list[int]] = [[] for _ in range(self.n_samples)]
+        periods = []  # per push, the periods it acts in
         for i, push in enumerate(self.pushes):
             last = push.first_step + len(push.forces) - 1
-            for k in range(push.first_step // self.substeps, min(last // self.substeps + 1, self.n_samples)):
+            periods.append(range(push.first_step // self.substeps, min(last // self.substeps + 1, self.n_samples)))
+            for k in periods[i]:
                 self._acting[k].append(i)
-        self.hands = {i: HandPush(p) for i, p in enumerate(pushes) if p.is_hand}
+        self.hands = {i: HandPush(p, periods[i], controller.rate_hz) for i, p in enumerate(pushes) if p.is_hand}
+        self._acting_hands = [[(i, self.hands[i]) for i in acting if i in self.hands] for acting in self._acting]
         self._allocate_trace(len(pushes))
         pose = scenario.spec.initial_pose_deg
         self.world = World(
@@ -143,7 +150,6 @@ class PushTask(Task):
         self._saturated = [0] * self.robot.dof  # consecutive samples each joint's motor was overpowered
         self._coasting = False  # overpowered, until every joint is back under its speed limit
         self._tau_push: np.ndarray | None = None  # the acting pushes' joint torques at the latest sample
-        self._hand_samples: dict[int, HandSample] = {}  # the acting hands at the latest sample
 
     def _allocate_trace(self, n_pushes: int) -> None:
         """The trace over one matrix, a row per sample, written by contiguous column groups."""
@@ -157,9 +163,7 @@ class PushTask(Task):
         self._slices = {key: slice(first_of[first], first_of[first] + dof) for key, first in JOINT_GROUPS}
         self._push_slices = [slice(first_of[f"f{i}x"], first_of[f"f{i}x"] + 6 + dof) for i in range(n_pushes)]
         self._extra_index = {name: first_of[name] for name in self.controller.extra_channels}
-        self._hand_slices = {
-            i: slice(first_of[f"hand{i}_target_m"], first_of[f"hand{i}_target_m"] + 4) for i in self.hands
-        }
+        self._hand_first = {i: first_of[f"hand{i}_target_m"] for i in self.hands}  # its four columns in a row
         if self.sheet is not None:
             self._skin_index = [[first_of[f"{c}{i}"] for c in ("u", "v", "pressure")] for i in range(n_pushes)]
         # The per-period columns t, f, p and the joint groups are contiguous, in this order: one slice a sample.
@@ -209,16 +213,12 @@ class PushTask(Task):
     def _drive_hands(self, k: int, t: float, state: JointStates) -> None:
         """Each acting hand's force for period k, from its contact point's state now, held over the period's
         steps along the hand's world direction d0."""
-        samples = self._hand_samples = {}
-        hands, contacts, qdot, first_step = self.hands, self.contacts, state.qdot_list, k * self.substeps
-        for i in self._acting[k]:
-            hand = hands.get(i)
-            if hand is None:
-                continue
-            # d0 is the contact's world direction at the hand's first sample, and the hand's from then on
-            point, velocity, direction, contacts[i] = self.world.hand_contact(contacts[i], qdot, hand.direction)
-            samples[i] = sample = hand.sample(t, point, velocity, direction)
-            self.pushes[i].hold(first_step, self.substeps, sample.force_n)
+        contacts, qdot, first_step = self.contacts, state.qdot_list, k * self.substeps
+        for i, hand in self._acting_hands[k]:
+            if hand.direction is None:  # p0 and d0: the contact point and its direction at the hand's first sample
+                hand.origin_m, hand.direction = self.world.contact_in_world(contacts[i])
+            displacement, speed, contacts[i] = self.world.hand_contact(contacts[i], qdot, hand.origin_m, hand.direction)
+            self.pushes[i].hold(first_step, self.substeps, hand.sample(k, displacement, speed).force_n)
 
     def _patches_at(self, k: int) -> list[Patch]:
         """The contact patches on the skin-covered section of the pushes acting at sample k (seen by the EIT
@@ -288,12 +288,19 @@ class PushTask(Task):
             for i, patch in self._patches:
                 u, v, pressure = self._skin_index[i]
                 row[u], row[v], row[pressure] = patch.u_m, patch.v_m, patch.pressure_pa
-        for i, hand in self._hand_samples.items():
-            row[self._hand_slices[i]] = hand[1:]  # target, its speed, the contact point's displacement and speed
         self._tau_push = tau_push if active else None  # what drives the next period
         self._track_overpowering(motor, qdot, self._tau_push)
         for name, value in command.extras.items():
             row[self._extra_index[name]] = value
+
+    def recorded(self, n: int) -> Trace:
+        """The first n samples, the hands' columns (target, its speed, the contact point's displacement and speed)
+        written from their samples in one pass: off the per-period path."""
+        for i, hand in self.hands.items():
+            if hand.samples:
+                a, k = self._hand_first[i], hand.first_period
+                self._rows[k : k + len(hand.samples), a : a + 4] = np.array(hand.samples)[:, 1:]
+        return super().recorded(n)
 
     def _track_overpowering(self, motor: list[float], qdot: list[float], tau_push: list[float] | None) -> None:
         """Online: a joint whose motor stays saturated for SATURATED_SAMPLES samples while it moves the way the

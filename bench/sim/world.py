@@ -138,13 +138,25 @@ class World:
             self._frames_now = (origins, axes, states[link][4], rotations[link])
         return self._frames_now
 
+    def contact_in_world(self, contact: ContactGeometry) -> tuple[list[float], list[float]]:
+        """(the contact point, the push's force direction), world, at the current pose (a hand's p0 and d0)."""
+        _, _, (lx, ly, lz), rows = self._frames()
+        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rows
+        cx, cy, cz = contact.point_list
+        point = [
+            lx + r00 * cx + r01 * cy + r02 * cz,
+            ly + r10 * cx + r11 * cy + r12 * cz,
+            lz + r20 * cx + r21 * cy + r22 * cz,
+        ]
+        return point, rotate(rows, contact.direction_list)  # the point as hand_contact's (0 displacement at p0)
+
     def hand_contact(
-        self, contact: ContactGeometry, qdot_rad_s: list[float], direction: list[float] | None = None
-    ) -> tuple[list[float], list[float], list[float], ContactGeometry]:
-        """A hand's period from one frame lookup: (point, velocity, direction, the contact turned to it), in the world
-        at the current pose. The velocity of a point on the link is the sum over the (revolute) joints of
-        qd_j a_j x (p - o_j); the force direction is `direction` (a hand's d0) or, if None, the contact's own
-        direction in the world now; the contact returned applies it (its link-frame direction R^T d)."""
+        self, contact: ContactGeometry, qdot_rad_s: list[float], origin: list[float], direction: list[float]
+    ) -> tuple[float, float, ContactGeometry]:
+        """A hand's period from the frames of the current pose: (the contact point's displacement from `origin`
+        along the world unit vector `direction`, its speed along it, the contact turned to apply `direction`).
+        A point on the link moves at sum_j qd_j a_j x (p - o_j) over the (revolute) joints; the turned contact
+        carries R^T d as its link-frame direction."""
         origins, axes, (lx, ly, lz), rows = self._frames()
         (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rows
         cx, cy, cz = contact.point_list
@@ -157,12 +169,10 @@ class World:
             vx += qd * (ay * rz - az * ry)
             vy += qd * (az * rx - ax * rz)
             vz += qd * (ax * ry - ay * rx)
-        if direction is None:
-            direction = rotate(rows, contact.direction_list)
-        dx, dy, dz = direction
+        (dx, dy, dz), (ox, oy, oz) = direction, origin
         local = [r00 * dx + r10 * dy + r20 * dz, r01 * dx + r11 * dy + r21 * dz, r02 * dx + r12 * dy + r22 * dz]
         turned = ContactGeometry(contact.point_local, contact.point_from_com, local, contact.point_list)
-        return [px, py, pz], [vx, vy, vz], direction, turned
+        return (px - ox) * dx + (py - oy) * dy + (pz - oz) * dz, vx * dx + vy * dy + vz * dz, turned
 
     def link_pose(self, link: int | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(origin, rotation) of a link's URDF frame in the world (default: the pushed link)."""

@@ -24,6 +24,7 @@ from bench.spec.push import Scenario
 from bench.spec.robot import load_robot
 from bench.spec.scenario import LoadedScenario
 from bench.spec.sensors import TORQUE_PROFILES
+from bench.testing.hand_replay import record_hand_episode, replay_task
 from bench.util.constants import PHYSICS_RATE_HZ
 
 BOUNDS = {"position": 2.0, "admittance": 2.5, "skin": 3.5, "hybrid": 4.5}
@@ -50,6 +51,7 @@ BENCH_DURATION_S = 60.0
 
 
 HAND_PERIOD_TEST = "test_hand_period"  # the same periods with hand pushes: at most HAND_BOUND more
+HAND_REPLAY_TEST = "test_hand_replay_period"  # ... than the same hand episode replayed, no hand computed
 HAND_BOUND = 1.10
 
 
@@ -71,16 +73,18 @@ class ControlPeriodBench:
     """One control period of the real episode loop per call, through its public stepping API (a fresh episode
     when one runs out)."""
 
-    def __init__(self, controller: str, *, hand: bool = False):
-        self.scenario = bench_scenario(hand=hand)
+    def __init__(self, controller: str, *, hand: bool = False, replay: bool = False):
+        self.scenario = bench_scenario(hand=hand or replay)
         self.controller_name = controller
         prepare_for(self.scenario, controllers.get(controller))  # e.g. the skin model, outside the timing
+        # with `replay`, the hand episode's forces and contacts replayed, no hand computed (bench.testing.hand_replay)
+        self._task_class = replay_task(record_hand_episode(self.scenario, controller)[0]) if replay else None
         self._new_episode()
         gc.freeze()  # what setup imported and built is not the period's: full collections leave it alone
 
     def _new_episode(self) -> None:
         controller = controllers.make(self.controller_name, self.scenario.robot, None, self.scenario.sensor_profiles)
-        self.episode = Episode(self.scenario, controller, seed=0)
+        self.episode = Episode(self.scenario, controller, seed=0, task_class=self._task_class)
         self.ticks_per_period = round(controller.rate_hz / 100.0)
 
     def period(self) -> None:
@@ -167,17 +171,21 @@ def ratio_report(results: dict) -> tuple[str, bool]:
             ok = ok and verdict == "PASS"
             lines.append(f"{name}: speed-up {info['ratio']:.2f}x (bound >= {info['bound']:g}) {verdict}")
             continue
-        if name.startswith(HAND_PERIOD_TEST):
+        if name.startswith(HAND_REPLAY_TEST):
+            lines.append(f"{name}: {median / per * 1e6:.1f} us a period (the hand episode replayed, no hand computed)")
+            continue
+        replayed = medians.get(name.replace(HAND_PERIOD_TEST, HAND_REPLAY_TEST, 1))
+        if name.startswith(HAND_PERIOD_TEST) and replayed is not None:
+            ratio = median / replayed
+            verdict = "PASS" if ratio <= HAND_BOUND else "FAIL"
+            ok = ok and verdict == "PASS"
+            line = f"{name}: {median / per * 1e6:.1f} us a period, {ratio:.2f}x its replay (bound {HAND_BOUND:g})"
+            line += f" {verdict}"
             scripted = medians.get(name.replace(HAND_PERIOD_TEST, PERIOD_TEST, 1))
-            if scripted is not None:
-                ratio = median / scripted
-                verdict = "PASS" if ratio <= HAND_BOUND else "FAIL"
-                ok = ok and verdict == "PASS"
-                lines.append(
-                    f"{name}: {median / per * 1e6:.1f} us a period, {ratio:.2f}x the scripted push's period "
-                    f"(bound {HAND_BOUND:g}) {verdict}"
-                )
-                continue
+            if scripted is not None:  # other physics: the arm moves otherwise under scripted pushes
+                line += f"; {median / scripted:.2f}x the scripted push's period"
+            lines.append(line)
+            continue
         if name.startswith(FLOOR_TEST):
             lines.append(f"{name}: {median / per * 1e6:.1f} us a period, ratio {median / base:.2f}x (the floor)")
             continue
