@@ -307,3 +307,112 @@ def test_a_hands_contact_point_velocity_and_direction_against_pybullet():
             velocity.append(speed)
         np.testing.assert_allclose(velocity, numeric, rtol=1e-3)
         assert state.q_list == [0.4, -0.7]
+
+
+# -- the skin's frame ----------------------------------------------------------------------------------------------
+def _reference_quantise(values, quantum):
+    """bench.sensors.chain.quantise before its one-step path (the oracle)."""
+    q = np.asarray(quantum, dtype=float)
+    if not np.any(q > 0):
+        return values
+    safe = np.where(q > 0, q, 1.0)
+    return np.where(q > 0, np.round(values / safe) * safe, values)
+
+
+@pytest.mark.parametrize("quantum", [5.0 / 4095, 0.0, 3, np.float64(0.01)])
+def test_quantise_with_one_step_is_the_general_form(quantum):
+    from bench.sensors.chain import quantise
+
+    values = np.random.default_rng(3).normal(0.0, 2.0, 500)
+    np.testing.assert_array_equal(quantise(values, quantum), _reference_quantise(values, quantum))
+    per_channel = np.full(500, float(quantum))
+    np.testing.assert_array_equal(quantise(values, per_channel), _reference_quantise(values, quantum))
+
+
+def _skin_model():
+    from bench.sensors.eit_skin import skin_model_for
+
+    return skin_model_for(load_robot("jaco2dof"))
+
+
+def _reference_conductivity_change(model, patches, responses):
+    """SkinModel.conductivity_change's sum over every patch and image (the general path; the oracle)."""
+    rise = np.zeros(len(model.mesh.elements))
+    full = model.profile.max_conductivity_ratio - 1.0
+    for patch, response in zip(patches, responses, strict=True):
+        if patch.touches(model.sheet):
+            for centre in patch.images(model.sheet):
+                elements, fractions = model.coverage._covered(centre, patch.radius_m)
+                rise[elements] += fractions * (full * response)
+    touched = np.flatnonzero(rise)
+    return touched, 1.0 + rise[touched]
+
+
+@pytest.mark.parametrize(
+    "patch",
+    [
+        Patch(0.10, 0.12, 0.012, 9e4, 0),  # one image: the one-patch path
+        Patch(0.10, 0.002, 0.012, 9e4, 0),  # over the seam: two images
+        Patch(0.40, 0.12, 0.012, 9e4, 0),  # off the sheet
+        Patch(0.10, 0.12, 0.012, 0.0, 0),  # no response
+    ],
+)
+def test_one_patchs_conductivity_is_the_sum_over_patches(patch):
+    model = _skin_model()
+    for response in (0.37, 0.0, 1.0):
+        got = model.conductivity_change([patch], [response])
+        want = _reference_conductivity_change(model, [patch], [response])
+        for a, b in zip(got, want, strict=True):
+            np.testing.assert_array_equal(a, b)
+
+
+def test_a_discs_coverage_is_found_once_and_read_only():
+    model = _skin_model()
+    coverage = model.coverage
+    first = coverage.fractions((0.1, 0.12), 0.012)
+    assert coverage.fractions((0.1, 0.12), 0.012)[0] is first[0]  # kept
+    fresh = coverage._covered((0.1, 0.12), 0.012)
+    np.testing.assert_array_equal(first[0], fresh[0])
+    np.testing.assert_array_equal(first[1], fresh[1])
+    with pytest.raises(ValueError, match="read-only"):
+        first[1][0] = 0.5
+    for i in range(coverage.DISCS_KEPT + 1):  # bounded: a training session's random discs are forgotten
+        coverage.fractions((0.05 + 1e-5 * i, 0.1), 0.01)
+    assert len(coverage._seen) <= coverage.DISCS_KEPT
+
+
+def test_the_exact_update_from_a_kept_support_is_the_cold_update():
+    solver = _skin_model().solver
+    elements = np.arange(40, 58)
+    sigma = np.linspace(1.5, 3.0, elements.size)
+    solver.clear_support_cache()
+    cold = solver.delta_v_exact(elements, sigma)
+    warm = solver.delta_v_exact(elements, sigma)
+    other = solver.delta_v_exact(elements, sigma * 1.1)  # a new pressure on the kept support
+    solver.clear_support_cache()
+    np.testing.assert_array_equal(warm, cold)
+    np.testing.assert_array_equal(other, solver.delta_v_exact(elements, sigma * 1.1))
+
+
+def test_the_skins_one_draw_is_the_offsets_then_the_noise():
+    """EITSkin.read draws the offsets' step and the noise at once: the frames of two separate draws (the oracle)."""
+    from bench.sensors.eit_skin import EITSkin
+
+    class TwoDraws(EITSkin):  # EITSkin.read before the one draw
+        def read(self, t, patches):
+            if not self._clock.due(t):
+                return self.frame_v, False
+            model = self.model
+            clean = model.v0_v + model.delta_v(patches, self._memory.responses(patches, self.profile))
+            self.frame_v = self._digitise(self._delay.push(clean), self._bias.advance())
+            return self.frame_v, True
+
+    model = _skin_model()
+    skin, oracle = EITSkin(model, np.random.default_rng(7)), TwoDraws(model, np.random.default_rng(7))
+    assert model.profile.bias_drift_v_per_sqrt_s > 0  # the offsets drift: both draws are taken
+    for i in range(40):
+        patches = [] if i < 10 else [Patch(0.10, 0.12, 0.012, 2e4 * (i - 9), 0)]
+        (frame, new), (want, want_new) = skin.read(i / 100.0, patches), oracle.read(i / 100.0, patches)
+        assert new == want_new
+        np.testing.assert_array_equal(frame, want)
+    assert not np.array_equal(frame, model.v0_v)

@@ -74,10 +74,17 @@ class RandomWalkBias:
         self._drifts = bool(np.any(self._step > 0))
         self._rng = rng
 
-    def advance(self) -> np.ndarray:
-        """The offsets at this sample (the drift's step drawn first, the same count every sample)."""
+    @property
+    def draws(self) -> int:
+        """The standard normals one `advance` takes (0 without drift)."""
+        return self.value.size if self._drifts else 0
+
+    def advance(self, normals: np.ndarray | None = None) -> np.ndarray:
+        """The offsets at this sample (the drift's step drawn first, the same count every sample); `normals`: the
+        step's `draws` standard draws if the caller drew them (else drawn here)."""
         if self._drifts:
-            self.value = self.value + self._step * self._rng.standard_normal(self.value.shape)
+            steps = self._rng.standard_normal(self.value.shape) if normals is None else normals
+            self.value = self.value + self._step * steps
         return self.value
 
 
@@ -108,6 +115,8 @@ class LazyRandomWalk:
 
 def quantise(values: np.ndarray, quantum) -> np.ndarray:
     """Rounded to the nearest multiple of quantum (a number or one per channel; 0: unchanged)."""
+    if isinstance(quantum, float | int):  # one step for all: the same values in two numpy calls
+        return np.round(values / quantum) * quantum if quantum > 0 else values
     q = np.asarray(quantum, dtype=float)
     if not np.any(q > 0):
         return values

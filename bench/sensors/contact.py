@@ -147,9 +147,25 @@ class CoverageModel:
         self.points = np.einsum("pk,ekd->epd", weights, corners)  # (n_elem, n_points, 2)
         self.centres = corners.mean(axis=1)
         self.reach = np.max(np.linalg.norm(corners - self.centres[:, None, :], axis=2), axis=1)
+        self._seen: dict[tuple[float, float, float], tuple[np.ndarray, np.ndarray]] = {}
+
+    # Discs kept: a push's disc stays where it is over its frames; a training session's random ones do not.
+    DISCS_KEPT = 512
 
     def fractions(self, centre: tuple[float, float], radius_m: float) -> tuple[np.ndarray, np.ndarray]:
-        """(element indices, covered fractions in (0, 1]) of one disc."""
+        """(element indices, ascending; covered fractions in (0, 1]) of one disc, read only: found once per disc
+        (the same disc is the same coverage; forgotten all together past DISCS_KEPT discs)."""
+        key = (float(centre[0]), float(centre[1]), float(radius_m))
+        found = self._seen.get(key)
+        if found is None:
+            if len(self._seen) >= self.DISCS_KEPT:
+                self._seen.clear()
+            found = self._seen[key] = self._covered(centre, radius_m)
+            for array in found:
+                array.flags.writeable = False
+        return found
+
+    def _covered(self, centre: tuple[float, float], radius_m: float) -> tuple[np.ndarray, np.ndarray]:
         du = self.centres[:, 0] - centre[0]
         dv = self.centres[:, 1] - centre[1]
         near = np.flatnonzero(du * du + dv * dv <= (radius_m + self.reach) ** 2)

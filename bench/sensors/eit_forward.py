@@ -37,6 +37,7 @@ from fractions import Fraction
 from functools import cached_property
 from importlib.metadata import version as _dist_version
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import scipy
@@ -353,6 +354,18 @@ class FullSolver:
         return np.asarray(self.forward.solve_eit(perm=perm), dtype=np.float64)
 
 
+class _Support(NamedTuple):
+    """What the exact update of one touched element set gathers: its nodes, the flat (node, node) slot of each of
+    its elements' 3 x 3 entries, their local stiffness, and G, U0 and Y restricted to the nodes."""
+
+    nodes: np.ndarray
+    flat: np.ndarray
+    ke: np.ndarray
+    g: np.ndarray
+    u0: np.ndarray
+    y: np.ndarray
+
+
 class FastSolver:
     """Fast forward model for local conductivity changes: the exact update, condensed onto the touch's outer rim.
 
@@ -432,10 +445,12 @@ class FastSolver:
         self._k0 = _stiffness(self._elements, self._ke, n, self.baseline_conductivity, self.ref_node)
         self._degree = np.bincount(self._elements.reshape(-1), minlength=n)  # elements per node
         self._interfaces: OrderedDict[bytes, _Interface] = OrderedDict()
+        self._supports: OrderedDict[bytes, _Support] = OrderedDict()
 
     def clear_support_cache(self) -> None:
         """Forget the per-element-set data of the fast path (outputs do not change; for cold-start timing)."""
         self._interfaces.clear()
+        self._supports.clear()
 
     def _cache_key(self) -> str:
         """What the cached arrays depend on: format, fast method, mesh fingerprint, baseline conductivity, pyEIT."""
@@ -542,17 +557,32 @@ class FastSolver:
 
     def _exact_pairs(self, idx: np.ndarray, sigma: np.ndarray) -> np.ndarray:
         """(16 pairs, 16 excitations) dV of every adjacent pair under every drive, by the exact update."""
-        k = idx.size
+        support = self._support(idx)
+        m = support.nodes.size
+        weights = ((sigma - self.baseline_conductivity)[:, None, None] * support.ke).reshape(-1)
+        dk = np.bincount(support.flat, weights=weights, minlength=m * m).reshape(m, m)
+        system = dk @ support.g
+        system.flat[:: m + 1] += 1.0
+        x = np.linalg.solve(system, dk @ support.u0)  # (m, 16) = (I + dK G_NN)^{-1} dK U0[N]
+        return -(support.y @ x)  # (16 pairs, 16 excitations)
+
+    def _support(self, idx: np.ndarray) -> _Support:
+        """The exact update's gathers for a touched element set (LRU cache): they do not change with sigma."""
+        key = idx.tobytes()
+        support = self._supports.get(key)
+        if support is not None:
+            self._supports.move_to_end(key)
+            return support
         nodes, local = np.unique(self._elements[idx].reshape(-1), return_inverse=True)
         m = nodes.size
-        local = local.reshape(k, 3)
+        local = local.reshape(idx.size, 3)
         flat = (local[:, :, None] * m + local[:, None, :]).reshape(-1)
-        weights = ((sigma - self.baseline_conductivity)[:, None, None] * self._ke[idx]).reshape(-1)
-        dk = np.bincount(flat, weights=weights, minlength=m * m).reshape(m, m)
-        system = dk @ self._G[np.ix_(nodes, nodes)]
-        system.flat[:: m + 1] += 1.0
-        x = np.linalg.solve(system, dk @ self._U0[nodes])  # (m, 16) = (I + dK G_NN)^{-1} dK U0[N]
-        return -(self._Y[:, nodes] @ x)  # (16 pairs, 16 excitations)
+        g = self._G[np.ix_(nodes, nodes)]
+        support = _Support(nodes, flat, self._ke[idx], g, self._U0[nodes], self._Y[:, nodes])
+        self._supports[key] = support
+        if len(self._supports) > self.SUPPORT_CACHE_SIZE:
+            self._supports.popitem(last=False)
+        return support
 
     def _interface(self, idx: np.ndarray) -> _Interface | None:
         """The condensation data of a touched element set (LRU cache); None if small enough for the exact path."""

@@ -85,8 +85,16 @@ class SkinModel:
         """(elements, new conductivities) for the patches on the sheet: each element's rise is the covered
         fraction of its area times the patch's rise, (r_max - 1) x its response (default: its saturation, no
         film memory); contacts superpose."""
-        rise = np.zeros(len(self.mesh.elements))
         full = self.profile.max_conductivity_ratio - 1.0
+        if len(patches) == 1 and patches[0].touches(self.sheet):  # the usual frame: one patch, off the seam
+            patch = patches[0]
+            centres = patch.images(self.sheet)
+            response = float(saturation(patch.pressure_pa, self.profile)) if responses is None else responses[0]
+            scale = full * response
+            if len(centres) == 1 and scale > 1e-300:  # the sum below's values: 0 + x is x, and no x underflows to 0
+                elements, fractions = self.coverage.fractions(centres[0], patch.radius_m)
+                return elements, 1.0 + fractions * scale
+        rise = np.zeros(len(self.mesh.elements))
         for i, patch in enumerate(patches):
             if not patch.touches(self.sheet):
                 continue
@@ -126,12 +134,18 @@ class EITSkin:
             return self.frame_v, False
         model = self.model
         clean = model.v0_v + model.delta_v(patches, self._memory.responses(patches, self.profile))
-        self.frame_v = self._digitise(self._delay.push(clean), self._bias.advance())
+        # one draw for the offsets' step and the noise, in that order (the same stream as two draws)
+        drift = self._bias.draws
+        normals = self._rng.standard_normal(drift + clean.size)
+        bias = self._bias.advance(normals[:drift])
+        self.frame_v = self._digitise(self._delay.push(clean), bias, normals[drift:])
         return self.frame_v, True
 
-    def _digitise(self, volts: np.ndarray, bias_v: np.ndarray) -> np.ndarray:
+    def _digitise(self, volts: np.ndarray, bias_v: np.ndarray, normals: np.ndarray | None = None) -> np.ndarray:
+        """White noise (its standard draws `normals`, else drawn here), the ADC's span and its step."""
         p = self.profile
-        noisy = volts + bias_v + p.noise_std_v * self._rng.standard_normal(volts.shape)
+        noise = self._rng.standard_normal(volts.shape) if normals is None else normals
+        noisy = volts + bias_v + p.noise_std_v * noise
         low, high = p.adc_range_v
         return low + quantise(np.clip(noisy, low, high) - low, p.quantum_v)
 
