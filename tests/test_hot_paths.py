@@ -416,3 +416,17 @@ def test_the_skins_one_draw_is_the_offsets_then_the_noise():
         assert new == want_new
         np.testing.assert_array_equal(frame, want)
     assert not np.array_equal(frame, model.v0_v)
+
+
+@pytest.mark.parametrize("combine", [False, True])
+def test_one_frames_estimate_is_the_batch_estimate(combine):
+    """bench.skin.model.frame_estimate (plain floats, per frame) against winner_take_all / combined (the oracles)."""
+    from bench.skin.model import combined, frame_estimate, winner_take_all
+
+    rows = np.random.default_rng(5).normal(0.0, 0.5, (400, 4))
+    rows[:20] = 0.0  # untouched frames
+    rows[20:40, 1] = rows[20:40, 3] = 0.9  # ties: the first of equal maxima wins
+    rows[40:60] = -np.abs(rows[40:60])  # every neuron negative
+    oracle = combined if combine else winner_take_all
+    for row in rows:
+        assert frame_estimate(row.tolist(), combine) == oracle(row[None, :])[0].tolist()

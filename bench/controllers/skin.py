@@ -17,7 +17,7 @@ from pydantic import Field
 
 from bench.controllers.admittance import AdmittanceDynamicsParams
 from bench.controllers.base import Command, Controller, Observation
-from bench.skin.model import combined, winner_take_all
+from bench.skin.model import frame_estimate
 from bench.skin.store import TrainingConfig, load_skin_model, resolved_model_path, training_for
 from bench.spec.robot import RobotDescriptor
 from bench.spec.sensors import DEFAULT_SKIN_PROFILE
@@ -82,13 +82,17 @@ class SkinController(Controller):
 
     def _read(self, frame_v: np.ndarray) -> np.ndarray:
         winner, outputs = self.model.lms_outputs(frame_v)
-        touched = bool(np.any(outputs[0] != 0.0))  # lms_outputs zeroes the frames without a touch
+        y = outputs[0].tolist()
+        touched = y != [0.0, 0.0, 0.0, 0.0]  # lms_outputs zeroes the frames without a touch
         self._extras = {
             "skin_touch": float(touched),
             "skin_winner": float(winner[0]) if touched else -1.0,
-            **{f"lms{i + 1}": float(v) for i, v in enumerate(outputs[0])},
+            "lms1": y[0],
+            "lms2": y[1],
+            "lms3": y[2],
+            "lms4": y[3],
         }
-        return (combined if self.params.combine else winner_take_all)(outputs)[0]
+        return np.array(frame_estimate(y, self.params.combine))  # combined's or winner_take_all's, one frame
 
     @classmethod
     def unsupported_reason(cls, robot: RobotDescriptor, scenario_kind: str) -> str | None:

@@ -354,6 +354,13 @@ class FullSolver:
         return np.asarray(self.forward.solve_eit(perm=perm), dtype=np.float64)
 
 
+class _Small:
+    """An element set small enough for the exact update (no interface data)."""
+
+
+_SMALL = _Small()
+
+
 class _Support(NamedTuple):
     """What the exact update of one touched element set gathers: its nodes, the flat (node, node) slot of each of
     its elements' 3 x 3 entries, their local stiffness, and G, U0 and Y restricted to the nodes."""
@@ -444,7 +451,7 @@ class FastSolver:
         n = mesh.n_nodes
         self._k0 = _stiffness(self._elements, self._ke, n, self.baseline_conductivity, self.ref_node)
         self._degree = np.bincount(self._elements.reshape(-1), minlength=n)  # elements per node
-        self._interfaces: OrderedDict[bytes, _Interface] = OrderedDict()
+        self._interfaces: OrderedDict[bytes, _Interface | _Small] = OrderedDict()
         self._supports: OrderedDict[bytes, _Support] = OrderedDict()
 
     def clear_support_cache(self) -> None:
@@ -523,10 +530,13 @@ class FastSolver:
             raise ValueError(f"{k} elements but {sigma.size} conductivities")
         if k == 0:
             return idx, sigma
-        if idx.min() < 0 or idx.max() >= self._elements.shape[0]:
-            raise IndexError("element index out of range")
         if not sigma.min() > 0 or not np.isfinite(sigma).all():
             raise ValueError("conductivities must be positive and finite")
+        key = idx.tobytes()
+        if key in self._interfaces or key in self._supports:  # an element set seen (and checked) before
+            return idx, sigma
+        if idx.min() < 0 or idx.max() >= self._elements.shape[0]:
+            raise IndexError("element index out of range")
         if np.bincount(idx, minlength=self._elements.shape[0]).max() > 1:
             raise ValueError("element indices must be distinct")
         return idx, sigma
@@ -588,16 +598,14 @@ class FastSolver:
         """The condensation data of a touched element set (LRU cache); None if small enough for the exact path."""
         key = idx.tobytes()
         iface = self._interfaces.get(key)
-        if iface is not None:
-            self._interfaces.move_to_end(key)
-            return iface
-        iface = _build_interface(self, idx)
         if iface is None:
-            return None
-        self._interfaces[key] = iface
-        if len(self._interfaces) > self.SUPPORT_CACHE_SIZE:
-            self._interfaces.popitem(last=False)
-        return iface
+            built = _build_interface(self, idx)
+            iface = self._interfaces[key] = _SMALL if built is None else built  # small sets kept as such too
+            if len(self._interfaces) > self.SUPPORT_CACHE_SIZE:
+                self._interfaces.popitem(last=False)
+        else:
+            self._interfaces.move_to_end(key)
+        return None if iface is _SMALL else iface
 
     def _condensed_pairs(self, f: _Interface, sigma: np.ndarray) -> np.ndarray | None:
         """(16 pairs, 16 excitations) dV by interface condensation (class docstring): exact; None if a small SPD

@@ -56,6 +56,19 @@ def combined(outputs: np.ndarray) -> np.ndarray:
     return np.column_stack([outputs[:, 0] - outputs[:, 1], outputs[:, 2] - outputs[:, 3]]) * TORQUE_SCALE_NM
 
 
+def frame_estimate(outputs: list[float], combine: bool = False) -> list[float]:
+    """One frame's torque estimate (2,) from its four LMS outputs in plain floats: the same values as
+    `combined` (combine) or `winner_take_all` (the first of equal maxima winning, as argmax)."""
+    y1, y2, y3, y4 = outputs
+    if combine:
+        return [(y1 - y2) * TORQUE_SCALE_NM, (y3 - y4) * TORQUE_SCALE_NM]
+    winner = max(range(4), key=outputs.__getitem__)
+    value = max(outputs[winner], 0.0) * TORQUE_SCALE_NM
+    estimate = [0.0, 0.0]
+    estimate[winner // 2] = value if winner % 2 == 0 else -value
+    return estimate
+
+
 def frame_rms(dv: np.ndarray) -> np.ndarray:
     """RMS over the 208 values of each frame's dV: the touch-detection statistic."""
     dv = np.atleast_2d(dv)
