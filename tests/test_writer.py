@@ -49,7 +49,7 @@ def awkward_matrix(rows: int, cols: int, seed: int) -> np.ndarray:
     return values
 
 
-@pytest.mark.parametrize("shape", [(300, 17), (1, 5), (40, 1), (2, 2)])
+@pytest.mark.parametrize("shape", [(300, 17), (1, 5), (40, 1), (2, 2), (512, 3), (257, 4)])  # blocks of 256 rows
 def test_the_csv_rows_are_savetxt_s_text_byte_for_byte(shape):
     for seed in range(3):
         matrix = awkward_matrix(*shape, seed)

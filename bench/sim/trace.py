@@ -11,6 +11,7 @@ import numpy as np
 from bench.util.atomic import write_text_atomic
 
 CSV_FORMAT = "%.10g"
+CSV_BLOCK_ROWS = 256  # rows laid out at a time by csv_rows
 
 
 class Trace:
@@ -120,10 +121,17 @@ def csv_rows(matrix: np.ndarray, fmt: str = CSV_FORMAT) -> str:
     # Each distinct value's text and a comma, NUL-padded to a common width (fmt never writes a NUL).
     numbers = distinct.view(np.float64).tolist()
     texts = np.array((f"{fmt},\0" * len(numbers) % tuple(numbers)).encode("ascii").split(b"\0")[:-1])
-    cells = texts[value_of_cell].view(np.uint8).reshape(n, c, texts.dtype.itemsize)
-    cells[np.arange(n), c - 1, np.char.str_len(texts)[value_of_cell[:, -1]] - 1] = ord("\n")  # each row's end
-    laid_out = cells.ravel()
-    return laid_out[laid_out != 0].tobytes().decode("ascii")
+    # Laid out a block of rows at a time: the padded cells of a block stay in the cache (and in memory the
+    # allocator reuses; one padded matrix of a whole trace, ~27 MB, cost page faults each time, ~3x the block's).
+    width, row_end = texts.dtype.itemsize, np.char.str_len(texts) - 1
+    blocks = []
+    for lo in range(0, n, CSV_BLOCK_ROWS):
+        block = value_of_cell[lo : lo + CSV_BLOCK_ROWS]
+        cells = texts[block].view(np.uint8).reshape(block.shape[0], c, width)
+        cells[np.arange(block.shape[0]), c - 1, row_end[block[:, -1]]] = ord("\n")  # each row's end
+        laid_out = cells.ravel()
+        blocks.append(laid_out[laid_out != 0].tobytes())
+    return b"".join(blocks).decode("ascii")
 
 
 def push_trace_columns(
