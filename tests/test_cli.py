@@ -8,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from bench import controllers
@@ -183,16 +184,22 @@ def test_a_bench_bug_is_recorded_as_crashed(write_scenario, monkeypatch):
     from bench.execution.suite import load_scenario
     from bench.sim.world import World
 
-    def broken(self, *args):
-        raise RuntimeError("bench bug")
+    hold, calls = World.hold, []
 
-    monkeypatch.setattr(World, "pushes_in_world", broken)
+    def broken(self, *args):
+        calls.append(1)
+        if len(calls) > 55:  # in period 55 (t = 0.55 s), the push acting since 0.51 s
+            raise RuntimeError("bench bug")
+        return hold(self, *args)
+
+    monkeypatch.setattr(World, "hold", broken)
     path = write_scenario(
         "duration: 1.0\npushes:\n  - {start: 0.5, duration: 0.5, peak: 10, location: 0.3, direction: left}\n"
     )
     result = run_episode(load_scenario(path), "position")
     assert result.status == "crashed" and "bench bug" in result.error
-    assert len(result.trace) == 51  # the trapezoid's force is 0 at t = 0.50 s; the first call is at 0.51 s
+    assert len(result.trace) == 55  # the samples before the bug, with their ground truth
+    assert np.abs(result.trace["f0x"][-1]) + np.abs(result.trace["f0y"][-1]) > 0.1
 
 
 def test_determinism_across_processes_and_hash_seeds(tmp_path):

@@ -21,6 +21,7 @@ from bench.sim.trace import Trace
 from bench.spec.hand import HAND_DAMPING_NS_M, HAND_STIFFNESS_N_M, hand_force_n, minimum_jerk
 from bench.testing.hand_replay import record_hand_episode, replay_task
 from tests.conftest import SCENARIOS
+from tests.test_kinematics import read_part_way
 from tests.test_scenario_validation import PROBLEM, all_problems
 
 HAND_DIR = SCENARIOS / "hand"
@@ -190,9 +191,11 @@ def test_the_hand_direction_stays_fixed_while_the_link_turns():
     pushed = np.linalg.norm(force, axis=1) > 1e-6
     point = trace.stack(["p0x", "p0y", "p0z"])[inside][pushed]
     unit = force[pushed] / np.linalg.norm(force[pushed], axis=1)[:, None]
-    assert np.degrees(np.arccos(np.clip(unit[-1] @ unit[0], -1, 1))) < 1e-6
+    # fixed to ~1e-7 rad: the truth's frames (the chain's exact kinematics) turn back the direction the hand took
+    # from PyBullet's frames, which come back in single precision
+    assert np.degrees(np.arccos(np.clip(unit[-1] @ unit[0], -1, 1))) < 1e-5
     # the displacement along it is the contact point's motion projected on it (the first pushed sample ~ p0)
-    assert disp[pushed][-1] - disp[pushed][0] == pytest.approx((point[-1] - point[0]) @ unit[0], abs=1e-9)
+    assert disp[pushed][-1] - disp[pushed][0] == pytest.approx((point[-1] - point[0]) @ unit[0], abs=2e-8)
     # while a scripted push at the same place turns with the link
     link_turn_deg = np.degrees(abs(trace["q1"][inside][-1] - trace["q1"][inside][0]))
     assert link_turn_deg > 5.0
@@ -347,7 +350,9 @@ def test_compare_flags_a_hand_that_no_longer_gets_there(tmp_path, capsys):
 @pytest.mark.parametrize("controller", ["admittance", "hybrid"])
 def test_the_hand_episode_replayed_without_its_hands_is_the_same_episode(controller):
     """The hand benchmark's reference (bench.testing.hand_replay): the recorded forces and contacts replayed, no hand
-    computed, give every other column bit for bit, so the hand period's time over the replay's is the hand's cost."""
+    computed, give every other column, so the hand period's time over the replay's is the hand's cost. To rounding:
+    PyBullet's forward-kinematics query, which the hand makes every period and the replay does not, touches the
+    simulation's state in its last bits (`hybrid` queries the frames for its model terms anyway: bit for bit)."""
     scenario = load_scenario(HAND_DIR / "hand_tip_left_firm.yaml")
     recording, trace = record_hand_episode(scenario, controller)
     made = controllers.make(controller, scenario.robot, None, scenario.sensor_profiles)
@@ -357,18 +362,16 @@ def test_the_hand_episode_replayed_without_its_hands_is_the_same_episode(control
     assert np.ptp(trace["q1"]) > 0.05  # the arm moves
     for name in trace.columns:
         if not name.startswith("hand"):
-            np.testing.assert_array_equal(replayed[name], trace[name], err_msg=name)
+            if controller == "hybrid":
+                np.testing.assert_array_equal(replayed[name], trace[name], err_msg=name)
+            else:
+                np.testing.assert_allclose(replayed[name], trace[name], rtol=1e-9, atol=1e-12, err_msg=name)
     assert np.all(np.isnan(replayed["hand0_disp_m"]))  # the replay computed no hand
 
 
 def test_the_hands_columns_are_in_a_trace_read_mid_episode():
     """The hands' columns are written when the trace is read (off the per-period path), also part way through."""
-    with _episode("hand_mid_up_firm", "admittance") as episode:
-        for _ in range(150):
-            episode.step()
-        early = episode.trace
-        episode.run()
-        full = episode.trace
+    early, full = read_part_way(_episode("hand_mid_up_firm", "admittance"), 150)
     assert len(early) == 150 and np.isfinite(early["hand0_disp_m"]).sum() > 50
     for name in ("hand0_target_m", "hand0_target_speed_m_s", "hand0_disp_m", "hand0_speed_m_s"):
         np.testing.assert_array_equal(early[name], full[name][:150])

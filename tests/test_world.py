@@ -286,8 +286,9 @@ def numpy_pushes_in_world(world: World, pushes) -> list[np.ndarray]:
         max_size=3,
     ),
 )
-def test_plain_float_truth_equals_its_numpy_oracle(q1, q2, pushes):
-    """The per-sample ground truth in plain floats is the numpy computation's to rounding, several pushes at once."""
+def test_the_truth_from_the_chain_s_kinematics_is_pybullet_s(q1, q2, pushes):
+    """The ground truth from the chain's kinematics (product of exponentials) is the one from PyBullet's link frames
+    at the same pose, several pushes at once, to the frames' single precision (~1e-7 of the force and lever)."""
     with World(load_robot("jaco2dof")) as world:
         world.physics.reset_joints(np.array([q1, q2]))
         world.joint_states()  # a new pose: the frames are queried afresh
@@ -295,7 +296,7 @@ def test_plain_float_truth_equals_its_numpy_oracle(q1, q2, pushes):
         fast = world.pushes_in_world(acting)
         oracle = numpy_pushes_in_world(world, acting)
     for row, expected in zip(fast, oracle, strict=True):
-        assert np.max(np.abs(np.array(row) - expected)) <= 1e-12 * max(1.0, np.max(np.abs(expected)))
+        assert np.max(np.abs(np.array(row) - expected)) <= 1e-6 * max(1.0, np.max(np.abs(expected)))
 
 
 class _Ramp:

@@ -41,6 +41,7 @@ class HandPush:
         self._path = {k: minimum_jerk(k / rate_hz - self.start_s, self.move_s, self.distance_m) for k in periods}
         self.first_period = periods.start
         self.samples: list[HandSample] = []  # one a period from first_period on, the trace's columns written later
+        self.directions: list[list[float]] = []  # d0 in the link frame, a period each likewise (the truth's)
 
     def sample(self, k: int, displacement_m: float, speed_m_s: float) -> HandSample:
         """The hand's force for period k (the next after the last sampled), from the contact point's displacement

@@ -10,6 +10,7 @@ at every sample.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import ClassVar
@@ -20,6 +21,7 @@ from bench.episode.hand import HandPush
 from bench.episode.loop import Task
 from bench.sensors.contact import Patch, PatchSite, sheet_of
 from bench.sim.interface import Command, Observation
+from bench.sim.kinematics import ChainFrames, push_truth
 from bench.sim.physics import JointStates
 from bench.sim.trace import Trace, push_trace_columns
 from bench.sim.world import World
@@ -88,14 +90,6 @@ class PushForce:
         return [self.at(step) for step in range(first_step, first_step + n_steps)]
 
 
-def _summed(truths: list[list[float]]) -> list[float]:
-    """The element-wise sum of several pushes' truth rows (left to right, as numpy sums a few rows)."""
-    total = list(truths[0])
-    for truth in truths[1:]:
-        total = [a + b for a, b in zip(total, truth, strict=True)]
-    return total
-
-
 class PushTask(Task):
     """Pushes on the link; the arm position-controlled (a joint reference per period) or torque-controlled."""
 
@@ -149,7 +143,10 @@ class PushTask(Task):
         self._speed_cap = [lim.velocity_rad_s for lim in self.robot.limits]
         self._saturated = [0] * self.robot.dof  # consecutive samples each joint's motor was overpowered
         self._coasting = False  # overpowered, until every joint is back under its speed limit
-        self._tau_push: np.ndarray | None = None  # the acting pushes' joint torques at the latest sample
+        self._drive: tuple[list[float], list] | None = None  # the latest sample's pose and acting pushes
+        self._truth_done = 0  # samples before it have their ground truth written (_write_truth)
+        self._periods = periods
+        self._levers = self._lever_bounds()
 
     def _allocate_trace(self, n_pushes: int) -> None:
         """The trace over one matrix, a row per sample, written by contiguous column groups."""
@@ -218,6 +215,7 @@ class PushTask(Task):
             if hand.direction is None:  # p0 and d0: the contact point and its direction at the hand's first sample
                 hand.origin_m, hand.direction = self.world.contact_in_world(contacts[i])
             displacement, speed, contacts[i] = self.world.hand_contact(contacts[i], qdot, hand.origin_m, hand.direction)
+            hand.directions.append(contacts[i].direction_list)  # the link-frame direction of d0 this period
             self.pushes[i].hold(first_step, self.substeps, hand.sample(k, displacement, speed).force_n)
 
     def _patches_at(self, k: int) -> list[Patch]:
@@ -261,15 +259,8 @@ class PushTask(Task):
             force_n = self.pushes[i].at(step)
             if force_n != 0.0:
                 active.append((i, force_n))
-        if active:
-            truths = self.world.pushes_in_world([(self.contacts[i], force_n) for i, force_n in active])
-            for (i, _), truth in zip(active, truths, strict=True):
-                row[self._push_slices[i]] = truth
-            total = truths[0] if len(truths) == 1 else _summed(truths)
-            force, tau_push = total[0:3], total[6:]
-            point = truths[0][3:6]  # where several act, the lowest index's contact point
-        else:
-            force, point, tau_push = self._no_force, self._no_point, self._no_torque
+        # the ground truth (forces, contact point, joint torques) is written after the fact (_write_truth)
+        force, point, tau_push = self._no_force, self._no_point, self._no_torque
         q, qdot = state.q_list, state.qdot_list
         if command.kind == "joint_torque":
             motor = self.world.applied_torques  # as clipped and issued
@@ -288,14 +279,15 @@ class PushTask(Task):
             for i, patch in self._patches:
                 u, v, pressure = self._skin_index[i]
                 row[u], row[v], row[pressure] = patch.u_m, patch.v_m, patch.pressure_pa
-        self._tau_push = tau_push if active else None  # what drives the next period
-        self._track_overpowering(motor, qdot, self._tau_push)
+        self._drive = (q, [(i, force_n, self.contacts[i]) for i, force_n in active]) if active else None
+        self._track_overpowering(motor, qdot, self._drive_torque(motor) if active else None)
         for name, value in command.extras.items():
             row[self._extra_index[name]] = value
 
     def recorded(self, n: int) -> Trace:
-        """The first n samples, the hands' columns (target, its speed, the contact point's displacement and speed)
-        written from their samples in one pass: off the per-period path."""
+        """The first n samples, their ground truth (_write_truth) and the hands' columns (target, its speed, the
+        contact point's displacement and speed) written from their samples in one pass: off the per-period path."""
+        self._write_truth(n)
         for i, hand in self.hands.items():
             if hand.samples:
                 a, k = self._hand_first[i], hand.first_period
@@ -337,15 +329,88 @@ class PushTask(Task):
         does not reach SATURATED_SAMPLES ends the excuse, and a joint still too fast then is a blown-up run."""
         if self._coasting:
             return True
-        if self._tau_push is None:
+        if self._drive is None:
             return False
+        tau_push = self._torque_of(*self._drive)
         motor = self.world.applied_torques if self.world.torque_control else state.applied_torque_list
         return any(
             qd * drive > 0.0 and (abs(tau) >= effort or abs(drive) >= limit)
             for tau, qd, drive, effort, limit in zip(
-                motor, state.qdot_list, self._tau_push, self._effort, self._effort_limit, strict=True
+                motor, state.qdot_list, tau_push, self._effort, self._effort_limit, strict=True
             )
         )
+
+    # -- the ground truth ----------------------------------------------------------------------------------------
+    def _lever_bounds(self) -> list[float]:
+        """Per push, a bound on |p - o_j| for every joint j over all poses: the chain's joint-to-joint distances
+        from the first joint carrying the link, then to the contact point, each fixed on a rigid arm; so the acting
+        pushes' joint torques are at most sum(force x bound) (inf where a joint does not carry the pushed link)."""
+        kin = self.world.kinematics
+        carriers = kin.link_movers
+        if sorted(carriers) != list(range(self.robot.dof)):
+            return [math.inf] * len(self.contacts)
+        origins = kin.origins0[carriers]
+        chain = float(np.sum(np.linalg.norm(np.diff(origins, axis=0), axis=1)))
+        points = [kin.link_origin0 + kin.link_rotation0 @ c.point_local for c in self.contacts]
+        return [chain + float(np.linalg.norm(point - origins[-1])) for point in points]
+
+    def _drive_torque(self, motor: list[float]) -> list[float] | None:
+        """The latest sample's push torques if the overpowering tracker needs them (a motor near its effort, or
+        pushes whose torque bound reaches the least effort limit); None on the usual sample, where it does not."""
+        q, acting = self._drive
+        bound = sum(force_n * self._levers[i] for i, force_n, _ in acting)
+        if bound < self._least_effort_limit and max(map(abs, motor)) < self._least_effort:
+            return None
+        return self._torque_of(q, acting)
+
+    def _torque_of(self, q: list[float], acting: list) -> list[float]:
+        """The joint torques of pushes (index, force, contact) at the pose q, as the trace's truth records them."""
+        frames = self.world.kinematics.frames(np.array([q]))
+        total = np.zeros(self.robot.dof)
+        for _, force_n, contact in acting:
+            total = total + push_truth(frames, np.array([force_n]), contact.direction_list, contact.point_list)[2][0]
+        return total.tolist()
+
+    def _write_truth(self, stop: int) -> None:
+        """The ground truth of samples _truth_done .. stop - 1, all at once from the recorded poses: per acting
+        push (a non-zero force at the period's first step) its force, contact point and joint torques; in the
+        per-period columns their sums (in push order) and the lowest acting push's contact point."""
+        first = self._truth_done
+        if stop <= first:
+            return
+        self._truth_done = stop
+        rows, kin = self._rows, self.world.kinematics
+        acting = []  # per push: (its samples here, their forces, their link-frame directions)
+        for i, push in enumerate(self.pushes):
+            periods = self._periods[i]
+            ks = np.arange(max(first, periods.start), min(stop, periods.stop))
+            at = ks * self.substeps - push.first_step
+            inside = (at >= 0) & (at < len(push.forces))
+            forces = np.zeros(ks.size)
+            forces[inside] = np.asarray(push.forces)[at[inside]]
+            on = forces != 0.0
+            if on.any():
+                hand = self.hands.get(i)
+                direction = (
+                    np.asarray(hand.directions)[ks[on] - hand.first_period]
+                    if hand is not None
+                    else self.contacts[i].direction_list
+                )
+                acting.append((i, ks[on], forces[on], direction))
+        if not acting:
+            return
+        samples = np.unique(np.concatenate([ks for _, ks, _, _ in acting]))
+        frames = kin.frames(rows[samples, self._slices["q"]])
+        tau_true = self._slices["tau_true"]
+        for i, ks, forces, direction in acting:
+            where = np.searchsorted(samples, ks)
+            part = ChainFrames(*(f[where] for f in frames))
+            force, point, torque = push_truth(part, forces, direction, self.contacts[i].point_list)
+            rows[ks, self._push_slices[i]] = np.hstack([force, point, torque])
+            rows[ks, 1:4] += force  # the per-period columns of these samples were written as 0 (and the point nan)
+            rows[ks, tau_true] += torque
+            unset = np.isnan(rows[ks, 4])
+            rows[ks[unset], 4:7] = point[unset]
 
     def advance(self, k: int) -> None:
         pushes = [(self.contacts[i], self.pushes[i]) for i in self._acting[k]]

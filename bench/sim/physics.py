@@ -151,6 +151,20 @@ class Physics:
             pybullet.getLinkStates, self._body, list(links), computeForwardKinematics=1, physicsClientId=self._client.id
         )
 
+    def carriers(self, link: int) -> list[int]:
+        """The movable joints (in q order's indices) that carry a link: those on its path from the base, base to
+        tip (a joint carries its child link and everything below it). Raises ValueError for a non-revolute one."""
+        self._check_link(link)
+        path = []
+        while link >= 0:
+            path.append(link)
+            link = self._client.getJointInfo(self._body, link)[16]  # the parent link's index (-1: the base)
+        carriers = [self._joints.index(j) for j in reversed(path) if j in self._joints]
+        for j in carriers:
+            if self._client.getJointInfo(self._body, self._joints[j])[2] != pybullet.JOINT_REVOLUTE:
+                raise ValueError(f"joint {j}: only revolute joints carry a link here (bench.sim.kinematics)")
+        return carriers
+
     def joint_link(self, joint: int) -> int:
         """Link index whose URDF frame is movable joint `joint`'s frame (its child link)."""
         return self._joints[joint]

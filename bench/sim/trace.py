@@ -78,7 +78,13 @@ class Trace:
     def to_csv_text(self) -> str:
         """The trace as CSV: a header of the column names, then a row per sample in CSV_FORMAT (the text of
         np.savetxt(fmt=CSV_FORMAT, delimiter=",", header=..., comments=""), byte for byte)."""
-        return ",".join(self.columns) + "\n" + csv_rows(self.stack(self.columns), CSV_FORMAT)
+        names = list(self.columns)
+        whole = self.rows is not None and self.rows.shape[1] == len(names)
+        if whole and all(self.columns[name] is self._allocated.get(name) for name in names):
+            matrix = self.rows  # the columns are the matrix's, in its order: read it as it is (no copy)
+        else:
+            matrix = self.stack(names)
+        return ",".join(names) + "\n" + csv_rows(matrix, CSV_FORMAT)
 
     def to_csv(self, path: Path) -> None:
         write_text_atomic(path, self.to_csv_text())

@@ -12,6 +12,7 @@ from typing import NamedTuple
 import numpy as np
 
 from bench.sim.interface import Dynamics
+from bench.sim.kinematics import ChainKinematics, push_truth
 from bench.sim.physics import JointStates, Physics
 from bench.spec.pushes import direction_in_link_frame
 from bench.spec.robot import RobotDescriptor
@@ -72,12 +73,22 @@ class World:
         self._speed_limits = self.max_speed_rad_s.tolist()
         self._torques = [0.0] * robot.dof
         self.step_calls = self.physics.step_calls(self.link)  # (push, step, torques): World.advance's per-step calls
+        self.kinematics = self._chain_kinematics(initial)
         if self.torque_control:
             # Every joint starts with a velocity motor; switched off, the joints obey the torques alone.
             self.physics.configure_velocity_motors([0.0] * robot.dof)
         else:
             self.physics.configure_velocity_motors(self.max_torque_nm.tolist())
         self.physics.set_velocity_targets([0.0] * robot.dof)  # holds still until the first reference
+
+    def _chain_kinematics(self, q0: list[float]) -> ChainKinematics:
+        """The frames' product of exponentials from PyBullet's frames at the pose q0 (bench.sim.kinematics)."""
+        origins, axes, link_origin, rows = self._frames()
+        self._frames_now = None  # kept for this pose only (a reset_joints may follow)
+        joint_movers = [self.physics.carriers(self.physics.joint_link(j))[:-1] for j in range(self.robot.dof)]
+        return ChainKinematics(
+            q0, origins, axes, list(link_origin), rows, joint_movers, self.physics.carriers(self.link)
+        )
 
     def close(self) -> None:
         self.physics.close()
@@ -102,27 +113,15 @@ class World:
         return ContactGeometry(point, (point - self._com_local).tolist(), d.tolist(), point.tolist())
 
     def pushes_in_world(self, pushes: list[tuple[ContactGeometry, float]]) -> list[list[float]]:
-        """Ground truth of acting pushes at the current pose, from one batched frame query: per push the row
-        (force x, y, z, contact point x, y, z, joint torques tau_1..tau_n), world coordinates, with
-        tau_j = a_j . ((p - o_j) x F) (a_j, o_j joint j's axis and origin). Plain floats, unrolled: 3-vectors
-        are too small for numpy to pay off on this per-sample path (tests keep the numpy form as the oracle)."""
-        origins, axes, (lx, ly, lz), rows = self._frames()
-        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rows
-        out = []
+        """Ground truth of pushes at the current pose: per push the row (force x, y, z, contact point x, y, z, joint
+        torques tau_1..tau_n), world, with tau_j = a_j . ((p - o_j) x F) (a_j, o_j joint j's axis and origin), from
+        the chain's kinematics (bench.sim.kinematics.push_truth, as an episode's trace records it)."""
+        frames = self.kinematics.frames(np.array([self.physics.joint_states().q_list]))
+        rows = []
         for contact, force_n in pushes:
-            dx, dy, dz = contact.direction_list
-            dx, dy, dz = force_n * dx, force_n * dy, force_n * dz
-            fx, fy, fz = r00 * dx + r01 * dy + r02 * dz, r10 * dx + r11 * dy + r12 * dz, r20 * dx + r21 * dy + r22 * dz
-            cx, cy, cz = contact.point_list
-            px = lx + (r00 * cx + r01 * cy + r02 * cz)
-            py = ly + (r10 * cx + r11 * cy + r12 * cz)
-            pz = lz + (r20 * cx + r21 * cy + r22 * cz)
-            truth = [fx, fy, fz, px, py, pz]
-            for (ox, oy, oz), (ax, ay, az) in zip(origins, axes, strict=True):
-                rx, ry, rz = px - ox, py - oy, pz - oz
-                truth.append(ax * (ry * fz - rz * fy) + ay * (rz * fx - rx * fz) + az * (rx * fy - ry * fx))
-            out.append(truth)
-        return out
+            force, point, torque = push_truth(frames, np.array([force_n]), contact.direction_list, contact.point_list)
+            rows.append([*force[0].tolist(), *point[0].tolist(), *torque[0].tolist()])
+        return rows
 
     def _frames(self) -> tuple[list, list, tuple[float, ...], tuple]:
         """(joint origins, joint axes, the pushed link's origin, its rotation rows), world, at the current pose:

@@ -3,8 +3,10 @@
 A hand's force follows the arm, so a scripted push of the same peak moves the arm differently and its period is
 not the same work for the engine. Replaying a recorded hand episode gives the reference: its forces and each
 period's turned contacts applied as a scripted push's are (laid out before the episode), no hand law, sample or
-trace columns computed. The replay's physics, sensors and controller run exactly as the hand's did (a test checks
-the two traces bit for bit), so the hand period's time over the replay's is the hand's own cost.
+trace columns computed. The replay's physics, sensors and controller run as the hand's did (a test checks the two
+traces: bit for bit where the controller queries the frames itself, to rounding where only the hand did, as
+PyBullet's forward-kinematics query touches the simulation's last bits), so the hand period's time over the
+replay's is the hand's own cost.
 """
 
 from __future__ import annotations
@@ -48,6 +50,8 @@ class ReplayedHandTask(PushTask):
         super().__init__(scenario, controller, **kwargs)
         self.pushes = [PushForce(p.first_step, list(p.forces)) for p in self.recording.forces]
         self._contacts_by_period = self.recording.contacts
+        for i, hand in self.hands.items():  # the truth's link-frame directions, as the hands turned them
+            hand.directions = [self._contacts_by_period[k][i].direction_list for k in self._periods[i]]
 
     def _drive_hands(self, k: int, t: float, state: JointStates) -> None:
         self.contacts = self._contacts_by_period[k]  # a scripted push's contact, one per period
