@@ -4,8 +4,9 @@ A scripted push is an ideal force source (bench.sim.world): its force magnitudes
 physics grid, over its window only, and applied every physics step. A hand push (bench.episode.hand) fills its
 window period by period from the contact point's state. The EIT skin and the taxel array see the
 same contact patches (bench.sensors.contact); the joint-torque sensor sees g(q) minus the motor torque, which is
-+J^T F for the held arm. Ground truth (force, contact point, joint torque per push and in total) is recorded
-at every sample.
++J^T F for the held arm. Ground truth (force, contact point, joint torque per push and in total) is written
+for every sample after the fact, all samples at once, from the recorded poses and the chain's kinematics
+(bench.sim.kinematics), when the trace is read: nothing of it runs per period.
 """
 
 from __future__ import annotations

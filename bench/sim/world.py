@@ -60,12 +60,8 @@ class World:
         self.link = self.physics.link_index(robot.link)
         self._com_local = self.physics.com_offset_local(self.link)
         self._axes_local_lists = [self.physics.joint_axis_local(j).tolist() for j in range(robot.dof)]
-        joint_links = [self.physics.joint_link(j) for j in range(robot.dof)]
-        self._frame_links = sorted({*joint_links, self.link})  # one getLinkStates call serves both
         self._frames_now = None  # the frames at the current pose (World._frames), until the next step or state read
-        self._frame_states = self.physics.link_states_call(self._frame_links)
-        self._joint_frame_index = [self._frame_links.index(link) for link in joint_links]
-        self._link_frame_index = self._frame_links.index(self.link)
+        self._bind_frame_query(fixed={})
         self.max_torque_nm = np.array([lim.effort_nm for lim in robot.limits])
         self.max_speed_rad_s = np.array([lim.velocity_rad_s for lim in robot.limits])
         initial = [float(q) for q in self._initial_q]
@@ -74,12 +70,27 @@ class World:
         self._torques = [0.0] * robot.dof
         self.step_calls = self.physics.step_calls(self.link)  # (push, step, torques): World.advance's per-step calls
         self.kinematics = self._chain_kinematics(initial)
+        # a joint no other joint carries keeps its frame: the per-pose query asks only for the links that move
+        k = self.kinematics
+        self._bind_frame_query(
+            fixed={j: (k.origins0[j].tolist(), k.axes0[j].tolist()) for j, m in enumerate(k.joint_movers) if not m}
+        )
         if self.torque_control:
             # Every joint starts with a velocity motor; switched off, the joints obey the torques alone.
             self.physics.configure_velocity_motors([0.0] * robot.dof)
         else:
             self.physics.configure_velocity_motors(self.max_torque_nm.tolist())
         self.physics.set_velocity_targets([0.0] * robot.dof)  # holds still until the first reference
+
+    def _bind_frame_query(self, fixed: dict[int, tuple[list[float], list[float]]]) -> None:
+        """One getLinkStates call, bound, for the pushed link and the joints' frames but the `fixed` ones
+        (joint -> its constant origin and axis)."""
+        joint_links = [self.physics.joint_link(j) for j in range(self.robot.dof)]
+        links = sorted({self.link, *(joint_links[j] for j in range(self.robot.dof) if j not in fixed)})
+        self._frame_states = self.physics.link_states_call(links)
+        self._fixed_frames = fixed
+        self._joint_frame_index = [None if j in fixed else links.index(joint_links[j]) for j in range(self.robot.dof)]
+        self._link_frame_index = links.index(self.link)
 
     def _chain_kinematics(self, q0: list[float]) -> ChainKinematics:
         """The frames' product of exponentials from PyBullet's frames at the pose q0 (bench.sim.kinematics)."""
@@ -129,10 +140,11 @@ class World:
         if self._frames_now is None:
             states = self._frame_states()
             rotations = [_rotation_rows(s[5]) for s in states]
-            origins = [states[i][4] for i in self._joint_frame_index]
-            axes = [
-                rotate(rotations[i], a) for i, a in zip(self._joint_frame_index, self._axes_local_lists, strict=True)
-            ]
+            origins, axes = [], []
+            for j, (i, axis) in enumerate(zip(self._joint_frame_index, self._axes_local_lists, strict=True)):
+                origin, world_axis = self._fixed_frames[j] if i is None else (states[i][4], rotate(rotations[i], axis))
+                origins.append(origin)
+                axes.append(world_axis)
             link = self._link_frame_index
             self._frames_now = (origins, axes, states[link][4], rotations[link])
         return self._frames_now
