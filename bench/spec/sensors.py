@@ -176,7 +176,9 @@ class SkinProfile(StrictModel):
         None, gt=0, description="dV RMS above which a frame counts as touched (None: 1.5 of this profile's noise floor)"
     )
     forward_model: Literal["fast", "exact"] = Field(
-        "fast", description="fast: reduced polarisation solve (<= 1% of the FEM); exact: Woodbury update (slow)"
+        "fast",
+        description="fast: the exact update condensed onto the touch's rim (bench.sensors.eit_forward.FastSolver; "
+        "within 1% of the FEM, tested); exact: the plain Woodbury update, the reference (slower)",
     )
 
     def fingerprint(self) -> str:
