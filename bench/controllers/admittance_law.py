@@ -57,28 +57,23 @@ class AdmittanceLaw:
     def step(self, tau_nm: np.ndarray | list[float]) -> np.ndarray:
         """Advance one period with tau held; return the clamped joint reference theta_0 + e."""
         a00, a01, a10, a11, b0, b1 = self._coefficients
+        taus = tau_nm.tolist() if isinstance(tau_nm, np.ndarray) else tau_nm
+        if len(taus) != len(self.e):
+            raise ValueError(f"{len(taus)} torques for {len(self.e)} joints")
+        e_all, edot_all, theta0, lower, upper = self.e, self.edot, self.theta0, self.lower, self.upper
         e_new, edot_new = [], []
         # Per joint in plain floats: for two joints this is several times faster than numpy.
-        for e, edot, tau, theta0, lo, hi, vmax, step in zip(
-            self.e,
-            self.edot,
-            tau_nm.tolist() if isinstance(tau_nm, np.ndarray) else tau_nm,
-            self.theta0,
-            self.lower,
-            self.upper,
-            self.vmax,
-            self._max_move,  # the velocity limit bounds the move within the period too
-            strict=True,
-        ):
+        for j, tau in enumerate(taus):
+            e, edot, vmax, step = e_all[j], edot_all[j], self.vmax[j], self._max_move[j]
             e_next = a00 * e + a01 * edot + b0 * tau
             edot = min(max(a10 * e + a11 * edot + b1 * tau, -vmax), vmax)
-            e = min(max(e_next, e - step), e + step)
+            e = min(max(e_next, e - step), e + step)  # the velocity limit bounds the move within the period too
             # No wind-up: at a limit the state stops there, and only motion back inside is kept.
-            if e <= lo - theta0:
-                e, edot = lo - theta0, max(edot, 0.0)
-            elif e >= hi - theta0:
-                e, edot = hi - theta0, min(edot, 0.0)
+            if e <= lower[j] - theta0[j]:
+                e, edot = lower[j] - theta0[j], max(edot, 0.0)
+            elif e >= upper[j] - theta0[j]:
+                e, edot = upper[j] - theta0[j], min(edot, 0.0)
             e_new.append(e)
             edot_new.append(edot)
         self.e, self.edot = e_new, edot_new
-        return np.array([t + e for t, e in zip(self.theta0, e_new, strict=True)])
+        return np.array([theta0[j] + e for j, e in enumerate(e_new)])

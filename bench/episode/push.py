@@ -195,18 +195,11 @@ class PushTask(Task):
                 taxel_frame, taxel_new = self.taxels.read(t, patches)
                 taxel_cells = self.taxels.frame_cells
         dynamics = self.world.dynamics(state.q_rad, state.qdot_rad_s) if self._wants_dynamics else None
+        # positional, in Observation's field order (t_s .. dynamics): a third cheaper than by keyword, per period
         return Observation(
-            t,
-            state.q_rad,
-            state.qdot_rad_s,
-            joint_torque_nm=tau_meas,
-            skin_frame_v=skin_frame,
-            skin_frame_new=skin_new,
-            taxel_frame_v=taxel_frame,
-            taxel_frame_new=taxel_new,
-            taxel_frame_cells=taxel_cells,
-            dynamics=dynamics,
-        )
+            t, state.q_rad, state.qdot_rad_s, tau_meas, skin_frame, skin_new,
+            taxel_frame, taxel_new, taxel_cells, dynamics,
+        )  # fmt: skip
 
     def _drive_hands(self, k: int, t: float, state: JointStates) -> None:
         """Each acting hand's force for period k, from its contact point's state now, held over the period's

@@ -105,10 +105,11 @@ class ConvergedGainKalman:
         """The converged recursion per joint in plain floats: [tau, tau_dot] <- a [tau, tau_dot] + k z_j."""
         a00, a01, a10, a11, k0, k1 = self._per_joint
         n = len(z)
+        if 2 * n != len(self._x):
+            raise ValueError(f"{n} measurements for a filter of {len(self._x) // 2} joints")
         x = self._x
-        torques, rates = x[:n], x[n:]
-        self._x = [a00 * tau + a01 * rate + k0 * zj for tau, rate, zj in zip(torques, rates, z, strict=True)] + [
-            a10 * tau + a11 * rate + k1 * zj for tau, rate, zj in zip(torques, rates, z, strict=True)
+        self._x = [a00 * x[j] + a01 * x[n + j] + k0 * z[j] for j in range(n)] + [
+            a10 * x[j] + a11 * x[n + j] + k1 * z[j] for j in range(n)
         ]
         return self._x
 

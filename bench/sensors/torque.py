@@ -33,6 +33,7 @@ class TorqueSensor:
         self._bias = (rng.normal(0.0, profile.bias_std_nm, dof) if profile.bias_std_nm > 0 else np.zeros(dof)).tolist()
         self._drift_step_nm = profile.bias_drift_nm_per_sqrt_s * np.sqrt(self._period_s)
         self._draws = NormalDraws(rng, 2 * dof)  # the same count per sample, always (drift steps, then noise)
+        self._chain = (profile.noise_std_nm, profile.quantum_nm, profile.deadzone_nm)  # read once, used per sample
         self._next_sample_t = 0.0
         self.reading_floats = [0.0] * dof  # the reading as plain floats (what the trace records)
         self._reading = np.zeros(dof)
@@ -48,17 +49,17 @@ class TorqueSensor:
         return self._reading, False
 
     def _sample(self, raw_nm: list[float]) -> list[float]:
-        p = self.profile
         self._history.append(raw_nm)
         delayed = self._history[0]  # the oldest kept sample: delay_samples periods ago (or the first)
         draws = self._draws.draw()
+        dof, bias, drift, (noise, quantum, deadzone) = self.dof, self._bias, self._drift_step_nm, self._chain
         out = []
-        for j in range(self.dof):  # plain floats: a handful of joints, per sample
-            self._bias[j] += self._drift_step_nm * draws[j]
-            value = delayed[j] + self._bias[j] + p.noise_std_nm * draws[self.dof + j]
-            if p.quantum_nm > 0:
-                value = round(value / p.quantum_nm) * p.quantum_nm
-            if abs(value) < p.deadzone_nm:
+        for j in range(dof):  # plain floats: a handful of joints, per sample
+            offset = bias[j] = bias[j] + drift * draws[j]
+            value = delayed[j] + offset + noise * draws[dof + j]
+            if quantum > 0:
+                value = round(value / quantum) * quantum
+            if abs(value) < deadzone:
                 value = 0.0
             out.append(value)
         return out
