@@ -62,3 +62,10 @@ def test_velocity_is_limited():
 def test_soft_deadband_is_continuous_and_zero_inside():
     tau = np.array([-5.0, -3.3, -1.0, 0.0, 2.0, 3.3, 3.31, 5.0])
     np.testing.assert_allclose(soft_deadband(tau, 3.3), [-1.7, 0.0, 0.0, 0.0, 0.0, 0.0, 0.01, 1.7], atol=1e-12)
+
+
+def test_a_torque_per_joint_or_an_error():
+    discrete = law(0.5, 10.0, 0.0)
+    discrete.reset(np.zeros(1))
+    with pytest.raises(ValueError, match="2 torques for 1 joints"):
+        discrete.step(np.array([1.0, 2.0]))

@@ -126,6 +126,8 @@ def test_converged_recursion_per_joint_equals_filterpys_full_recursion_after_the
     assert fast._per_joint is not None  # the per-joint plain-float form ran
     assert worst < 1e-10
     assert worst_numpy < 1e-12
+    with pytest.raises(ValueError, match="3 measurements for a filter of 2 joints"):
+        fast.step([0.1, 0.2, 0.3])
 
 
 def test_normal_draws_in_blocks_are_the_generators_own_stream():
