@@ -14,7 +14,9 @@ from __future__ import annotations
 import gc
 import json
 import sys
+from collections.abc import Callable
 from pathlib import Path
+from typing import NamedTuple
 
 from bench import controllers
 from bench.episode.loop import Episode
@@ -145,70 +147,130 @@ class EngineFloorBench:
         self.world.close()
 
 
+class _Run(NamedTuple):
+    """One benchmark JSON's medians (s per round) and extra_info by name, and its baseline's median."""
+
+    medians: dict[str, float]
+    info: dict[str, dict]
+    base: float
+
+    def per_period_us(self, median: float) -> float:
+        return median / PERIODS_PER_ROUND * 1e6
+
+
+# A judge: (benchmark name, its median, the run) -> (its report line, PASS True / FAIL False / None: no bound),
+# or None when the benchmark is not its kind. JUDGES are asked in order; the first that answers reports it.
+Judge = Callable[[str, float, _Run], "tuple[str, bool | None] | None"]
+
+
+def _verdict(ok: bool) -> str:
+    return "PASS" if ok else "FAIL"
+
+
+def _measured(name: str, median: float, run: _Run):
+    """A figure the benchmark measured itself (its extra_info), at most its bound."""
+    figure, bound, unit = MEASURED_BOUNDS.get(name, (None, 0.0, ""))
+    info = run.info[name]
+    if figure not in info:
+        return None
+    ok = info[figure] <= bound
+    return f"{name}: {figure} {info[figure]:.3g}{unit} (bound <= {bound:g}{unit}) {_verdict(ok)}", ok
+
+
+def _speed_up(name: str, median: float, run: _Run):
+    """A speed-up measured inside the benchmark (higher is better)."""
+    info = run.info[name]
+    if "ratio" not in info or "bound" not in info:
+        return None
+    ok = info["ratio"] >= info["bound"]
+    return f"{name}: speed-up {info['ratio']:.2f}x (bound >= {info['bound']:g}) {_verdict(ok)}", ok
+
+
+def _hand_replay(name: str, median: float, run: _Run):
+    if not name.startswith(HAND_REPLAY_TEST):
+        return None
+    return f"{name}: {run.per_period_us(median):.1f} us a period (the hand episode replayed, no hand computed)", None
+
+
+def _hand_period(name: str, median: float, run: _Run):
+    """A hand period over its replay (the hand's own cost), and over the scripted period for reference."""
+    replayed = run.medians.get(name.replace(HAND_PERIOD_TEST, HAND_REPLAY_TEST, 1))
+    if not name.startswith(HAND_PERIOD_TEST) or replayed is None:
+        return None
+    ratio = median / replayed
+    ok = ratio <= HAND_BOUND
+    line = f"{name}: {run.per_period_us(median):.1f} us a period, {ratio:.2f}x its replay (bound {HAND_BOUND:g})"
+    line += f" {_verdict(ok)}"
+    scripted = run.medians.get(name.replace(HAND_PERIOD_TEST, PERIOD_TEST, 1))
+    if scripted is not None:  # other physics: the arm moves otherwise under scripted pushes
+        line += f"; {median / scripted:.2f}x the scripted push's period"
+    return line, ok
+
+
+def _floor(name: str, median: float, run: _Run):
+    if not name.startswith(FLOOR_TEST):
+        return None
+    return f"{name}: {run.per_period_us(median):.1f} us a period, ratio {median / run.base:.2f}x (the floor)", None
+
+
+def _absolute(name: str, median: float, run: _Run):
+    if name not in ABSOLUTE_BOUNDS_S:
+        return None
+    bound_s = ABSOLUTE_BOUNDS_S[name]
+    ok = median <= bound_s
+    return f"{name}: {_duration(median)} (absolute bound {_duration(bound_s)}) {_verdict(ok)}", ok
+
+
+def _control_period(name: str, median: float, run: _Run):
+    """A control period over the baseline, against its controller's bound, and its overhead above its floor."""
+    if not name.startswith(PERIOD_TEST):
+        return None
+    controller = name.split("[", 1)[1].rstrip("]") if "[" in name else name
+    bound = BOUNDS.get(controller)
+    ratio = median / run.base
+    ok = None if bound is None else ratio <= bound
+    bound_text = "" if bound is None else f" (bound {bound:g})"
+    verdict = "" if ok is None else _verdict(ok)
+    line = f"{name}: {run.per_period_us(median):.1f} us a period, ratio {ratio:.2f}x{bound_text} {verdict}".rstrip()
+    floor = run.medians.get(f"{FLOOR_TEST}[{FLOOR_OF.get(controller, '')}]")
+    if floor is not None:
+        above = median - floor
+        line += f"; {run.per_period_us(above):.1f} us above the floor ({above / run.base:.2f} baselines)"
+    return line, ok
+
+
+def _other(name: str, median: float, run: _Run):
+    return f"{name}: {median * 1e6:.1f} us (absolute, not a ratio)", None
+
+
+JUDGES: tuple[Judge, ...] = (
+    _measured,
+    _speed_up,
+    _hand_replay,
+    _hand_period,
+    _floor,
+    _absolute,
+    _control_period,
+    _other,
+)
+
+
 def ratio_report(results: dict) -> tuple[str, bool]:
-    """Lines `name: us per period, ratio x (bound b) PASS|FAIL, +us above the floor (f baselines)`, and whether
-    every ratio is in bounds."""
+    """Lines `name: us per period, ratio x (bound b) PASS|FAIL, +us above the floor (f baselines)`, one per
+    benchmark from the first of JUDGES that knows its kind, and whether every bounded figure is in bounds."""
     medians = {b["name"]: b["stats"]["median"] for b in results["benchmarks"]}
     base = medians.get(BASELINE)
     if base is None:
         return (f"no baseline ({BASELINE}) in the results", False)
-    per = PERIODS_PER_ROUND
-    lines = [f"baseline {BASELINE}: {base / per * 1e6:.1f} us a period (10 plain stepSimulation calls)"]
-    floors = {name.split("[", 1)[1].rstrip("]"): m for name, m in medians.items() if name.startswith(FLOOR_TEST)}
+    run = _Run(medians, {b["name"]: b.get("extra_info", {}) for b in results["benchmarks"]}, base)
+    lines = [f"baseline {BASELINE}: {run.per_period_us(base):.1f} us a period (10 plain stepSimulation calls)"]
     ok = True
     for name, median in medians.items():
         if name == BASELINE:
             continue
-        info = next((b.get("extra_info", {}) for b in results["benchmarks"] if b["name"] == name), {})
-        if name in MEASURED_BOUNDS and MEASURED_BOUNDS[name][0] in info:  # at most the bound
-            figure, bound, unit = MEASURED_BOUNDS[name]
-            verdict = "PASS" if info[figure] <= bound else "FAIL"
-            ok = ok and verdict == "PASS"
-            lines.append(f"{name}: {figure} {info[figure]:.3g}{unit} (bound <= {bound:g}{unit}) {verdict}")
-            continue
-        if "ratio" in info and "bound" in info:  # a speed-up measured inside the benchmark (higher is better)
-            verdict = "PASS" if info["ratio"] >= info["bound"] else "FAIL"
-            ok = ok and verdict == "PASS"
-            lines.append(f"{name}: speed-up {info['ratio']:.2f}x (bound >= {info['bound']:g}) {verdict}")
-            continue
-        if name.startswith(HAND_REPLAY_TEST):
-            lines.append(f"{name}: {median / per * 1e6:.1f} us a period (the hand episode replayed, no hand computed)")
-            continue
-        replayed = medians.get(name.replace(HAND_PERIOD_TEST, HAND_REPLAY_TEST, 1))
-        if name.startswith(HAND_PERIOD_TEST) and replayed is not None:
-            ratio = median / replayed
-            verdict = "PASS" if ratio <= HAND_BOUND else "FAIL"
-            ok = ok and verdict == "PASS"
-            line = f"{name}: {median / per * 1e6:.1f} us a period, {ratio:.2f}x its replay (bound {HAND_BOUND:g})"
-            line += f" {verdict}"
-            scripted = medians.get(name.replace(HAND_PERIOD_TEST, PERIOD_TEST, 1))
-            if scripted is not None:  # other physics: the arm moves otherwise under scripted pushes
-                line += f"; {median / scripted:.2f}x the scripted push's period"
-            lines.append(line)
-            continue
-        if name.startswith(FLOOR_TEST):
-            lines.append(f"{name}: {median / per * 1e6:.1f} us a period, ratio {median / base:.2f}x (the floor)")
-            continue
-        if name in ABSOLUTE_BOUNDS_S:
-            bound_s = ABSOLUTE_BOUNDS_S[name]
-            verdict = "PASS" if median <= bound_s else "FAIL"
-            ok = ok and verdict == "PASS"
-            lines.append(f"{name}: {_duration(median)} (absolute bound {_duration(bound_s)}) {verdict}")
-            continue
-        if not name.startswith(PERIOD_TEST):
-            lines.append(f"{name}: {median * 1e6:.1f} us (absolute, not a ratio)")
-            continue
-        controller = name.split("[", 1)[1].rstrip("]") if "[" in name else name
-        bound = BOUNDS.get(controller)
-        ratio = median / base
-        verdict = "" if bound is None else ("PASS" if ratio <= bound else "FAIL")
-        ok = ok and verdict != "FAIL"
-        bound_text = "" if bound is None else f" (bound {bound:g})"
-        line = f"{name}: {median / per * 1e6:.1f} us a period, ratio {ratio:.2f}x{bound_text} {verdict}".rstrip()
-        floor = floors.get(FLOOR_OF.get(controller, ""))
-        if floor is not None:
-            line += f"; {(median - floor) / per * 1e6:.1f} us above the floor ({(median - floor) / base:.2f} baselines)"
+        line, passed = next(verdict for judge in JUDGES if (verdict := judge(name, median, run)) is not None)
         lines.append(line)
+        ok = ok and passed is not False
     return "\n".join(lines), ok
 
 
