@@ -144,7 +144,9 @@ class PushTask(Task):
         self._speed_cap = [lim.velocity_rad_s for lim in self.robot.limits]
         self._saturated = [0] * self.robot.dof  # consecutive samples each joint's motor was overpowered
         self._coasting = False  # overpowered, until every joint is back under its speed limit
-        self._drive: tuple[list[float], list] | None = None  # the latest sample's pose and acting pushes
+        # the latest sample's pose and acting pushes (index, force); their contacts stay in self.contacts until the
+        # next period's hands turn them, after the state guard that may ask for these pushes' torques
+        self._drive: tuple[list[float], list[tuple[int, float]]] | None = None
         self._truth_done = 0  # samples before it have their ground truth written (_write_truth)
         self._periods = periods
         self._levers = self._lever_bounds()
@@ -253,8 +255,6 @@ class PushTask(Task):
             force_n = self.pushes[i].at(step)
             if force_n != 0.0:
                 active.append((i, force_n))
-        # the ground truth (forces, contact point, joint torques) is written after the fact (_write_truth)
-        force, point, tau_push = self._no_force, self._no_point, self._no_torque
         q, qdot = state.q_list, state.qdot_list
         if command.kind == "joint_torque":
             motor = self.world.applied_torques  # as clipped and issued
@@ -266,14 +266,16 @@ class PushTask(Task):
             q_ref = command.values.tolist()
         tau_meas = self._no_joints if self._tau_meas is None else self._tau_meas
         tau_est = self._no_joints if command.tau_est_nm is None else command.tau_est_nm.tolist()
+        # the ground truth's columns (force, point, tau_true) are written after the fact (_write_truth)
         row[: self._period_columns] = [
-            t, *force, *point, *q, *qdot, *q_ref, *tau_push, *tau_meas, *tau_est, *tau_cmd, *motor
+            t, *self._no_force, *self._no_point, *q, *qdot, *q_ref, *self._no_torque, *tau_meas, *tau_est, *tau_cmd,
+            *motor,
         ]  # fmt: skip
         if self.sheet is not None:
             for i, patch in self._patches:
                 u, v, pressure = self._skin_index[i]
                 row[u], row[v], row[pressure] = patch.u_m, patch.v_m, patch.pressure_pa
-        self._drive = (q, [(i, force_n, self.contacts[i]) for i, force_n in active]) if active else None
+        self._drive = (q, active) if active else None
         self._track_overpowering(motor, qdot, self._drive_torque(motor) if active else None)
         for name, value in command.extras.items():
             row[self._extra_index[name]] = value
@@ -352,16 +354,17 @@ class PushTask(Task):
         """The latest sample's push torques if the overpowering tracker needs them (a motor near its effort, or
         pushes whose torque bound reaches the least effort limit); None on the usual sample, where it does not."""
         q, acting = self._drive
-        bound = sum(force_n * self._levers[i] for i, force_n, _ in acting)
+        bound = sum(force_n * self._levers[i] for i, force_n in acting)
         if bound < self._least_effort_limit and max(map(abs, motor)) < self._least_effort:
             return None
         return self._torque_of(q, acting)
 
     def _torque_of(self, q: list[float], acting: list) -> list[float]:
-        """The joint torques of pushes (index, force, contact) at the pose q, as the trace's truth records them."""
+        """The joint torques of pushes (index, force) at the pose q, as the trace's truth records them."""
         frames = self.world.kinematics.frames(np.array([q]))
         total = np.zeros(self.robot.dof)
-        for _, force_n, contact in acting:
+        for i, force_n in acting:
+            contact = self.contacts[i]
             total = total + push_truth(frames, np.array([force_n]), contact.direction_list, contact.point_list)[2][0]
         return total.tolist()
 
