@@ -11,7 +11,9 @@ import pytest
 
 from bench.testing.benchmarking import ControlPeriodBench, EngineFloorBench, PlainStepBench
 
-pytestmark = pytest.mark.benchmark(group="control-period", warmup=True, min_rounds=200)
+# Warm-up: 200 rounds (1,000 periods, both push directions' first frames) before the timed ones; pytest-benchmark's
+# default warms up for as many rounds as it then times (a second of each benchmark's CI time spent untimed).
+pytestmark = pytest.mark.benchmark(group="control-period", warmup=True, warmup_iterations=200, min_rounds=200)
 
 
 def test_plain_step_baseline(benchmark):

@@ -17,11 +17,21 @@ SUITE_SEEDS = (0, 1)  # the pinned baseline's (scripts/regenerate_baseline.py)
 
 
 @pytest.fixture(scope="session", autouse=True)
-def _default_skin_model():
-    """The `skin` controller loads the default model and never trains it: prepare it once, as a run would."""
-    from bench.execution.prepare import prepare_skin_model
+def _skin_models():
+    """The `skin` controller loads a trained model and never trains it: prepare the two the tests read (the default
+    skin's and the `ideal` skin's, bench.testing.contract) once, as a run would. Under pytest-xdist the second
+    worker takes them in the opposite order, so that on a fresh checkout the two train side by side (each worker
+    then finds the other's in the cache, or waits on its lock) instead of one after the other."""
+    import os
 
-    prepare_skin_model()
+    from bench.execution.prepare import prepare_skin_model
+    from bench.spec.sensors import DEFAULT_SKIN_PROFILE, IDEAL_SKIN_PROFILE
+
+    profiles = [DEFAULT_SKIN_PROFILE, IDEAL_SKIN_PROFILE]
+    if os.environ.get("PYTEST_XDIST_WORKER", "gw0") != "gw0":
+        profiles.reverse()
+    for profile in profiles:
+        prepare_skin_model(profile)
 
 
 @pytest.fixture(autouse=True)

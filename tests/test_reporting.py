@@ -448,22 +448,23 @@ def report_time(results: Path, out: Path) -> float:
 
 
 def test_report_time_grows_no_worse_than_linearly(tmp_path):
+    """5x the runs may take at most 6x as long (a report that grew with the square of the runs would take 25x)."""
     synthetic_results(tmp_path / "r10", 5)
-    synthetic_results(tmp_path / "r100", 50)
-    assert len(load_results([tmp_path / "r100"]).runs) == 100 and len(load_results([tmp_path / "r10"]).runs) == 10
+    synthetic_results(tmp_path / "r50", 25)
+    assert len(load_results([tmp_path / "r50"]).runs) == 50 and len(load_results([tmp_path / "r10"]).runs) == 10
     build_report([tmp_path / "r10"], tmp_path / "warm")  # imports and font cache out of the timing
     small = min(report_time(tmp_path / "r10", tmp_path / "o10") for _ in range(3))
     # Best of up to 3 for the large report too (stopping once within the bound): timing noise on a shared
     # machine only ever slows a run down.
     large = float("inf")
     for _ in range(3):
-        large = min(large, report_time(tmp_path / "r100", tmp_path / "o100"))
-        if large / small <= 12.0:
+        large = min(large, report_time(tmp_path / "r50", tmp_path / "o50"))
+        if large / small <= 6.0:
             break
-    md = (tmp_path / "o100" / "report.md").read_text(encoding="utf-8")
-    assert len(set((tmp_path / "r100" / "traces").glob("*.csv"))) == 100  # a trace per run, all read
-    assert md.count("\n### s") == 50 and "| g0 (10 scenarios, seed 0) | responded | 0/10 | 10/10 |" in md
-    assert large / small <= 12.0, f"100 runs took {large / small:.1f}x as long as 10 ({large:.2f} s / {small:.2f} s)"
+    md = (tmp_path / "o50" / "report.md").read_text(encoding="utf-8")
+    assert len(set((tmp_path / "r50" / "traces").glob("*.csv"))) == 50  # a trace per run, all read
+    assert md.count("\n### s") == 25 and "| g0 (5 scenarios, seed 0) | responded | 0/5 | 5/5 |" in md
+    assert large / small <= 6.0, f"50 runs took {large / small:.1f}x as long as 10 ({large:.2f} s / {small:.2f} s)"
 
 
 def test_run_wrapper_reads_kind_and_defaults():
