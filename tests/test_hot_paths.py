@@ -13,8 +13,16 @@ import pytest
 from bench.episode.guards import Diverged, StateGuard, check_command
 from bench.sensors.chain import LazyRandomWalk
 from bench.sensors.contact import Patch, PatchSite, SheetGeometry, on_link_area
-from bench.sensors.taxels import TaxelArray, TaxelGrid, TaxelProfile, pressure_to_voltage, read_contact
-from bench.sim.interface import Command
+from bench.sensors.taxels import (
+    TaxelArray,
+    TaxelGrid,
+    TaxelProfile,
+    _pressed_pressure,
+    pressure_to_voltage,
+    read_contact,
+    voltage_to_pressure,
+)
+from bench.sim.interface import Command, Dynamics
 from bench.sim.physics import JointStates
 from bench.sim.world import World
 from bench.spec.robot import load_robot
@@ -174,6 +182,55 @@ def test_a_patch_site_gives_the_patch_of_every_force(location, radius):
 
 
 # -- the model terms ------------------------------------------------------------------------------------------------
+def test_a_pressed_cells_pressure_is_the_inverse_curve():
+    """The read-out's in-place inverse curve, for volts above the press threshold (the only ones it sees), up to and
+    beyond the curve's top (saturated cells), against voltage_to_pressure."""
+    profile = TaxelProfile()
+    rng = np.random.default_rng(3)
+    volts = np.concatenate(
+        [rng.uniform(profile.press_threshold_v, profile.full_scale_v, 5000), [profile.full_scale_v, 3.2999, 3.4]]
+    )
+    volts = volts[volts > profile.press_threshold_v]
+    np.testing.assert_array_equal(_pressed_pressure(volts.copy(), profile), voltage_to_pressure(volts, profile))
+    before = volts.copy()
+    _pressed_pressure(volts, profile)
+    np.testing.assert_array_equal(volts, before)  # the frame's volts are not written
+
+
+def test_the_model_terms_read_as_arrays_are_their_floats():
+    """Dynamics builds an array on first read, from the physics' plain floats, and keeps it; _replace changes a
+    field, as the NamedTuple it replaced did."""
+    with World(load_robot("jaco2dof"), torque_control=True) as world:
+        state = world.joint_states()
+        dyn = world.dynamics(state.q_rad, state.qdot_rad_s)
+        for name, floats in dyn.floats._asdict().items():
+            array = getattr(dyn, name)
+            assert isinstance(array, np.ndarray) and array.dtype == float
+            assert array.tolist() == np.array(floats).tolist()  # the same values, bit for bit
+            assert getattr(dyn, name) is array  # built once
+        assert dyn.mass_matrix.shape == (2, 2) and dyn.link_rotation.shape == (3, 3)
+        assert dyn.link_jacobian_v.shape == (3, 2)
+        heavier = dyn._replace(mass_matrix=dyn.mass_matrix * 1.2)
+        np.testing.assert_array_equal(heavier.mass_matrix, dyn.mass_matrix * 1.2)
+        np.testing.assert_array_equal(heavier.bias_nm, dyn.bias_nm)
+        from_arrays = Dynamics(*(getattr(dyn, name) for name in dyn.floats._fields))  # arrays in: floats out
+        assert all(type(v) is list for v in from_arrays.floats)
+        assert [np.array(v).tolist() for v in from_arrays.floats] == [np.array(v).tolist() for v in dyn.floats]
+
+
+def test_the_torque_command_is_clipped_as_numpy_clips():
+    with World(load_robot("jaco2dof"), torque_control=True) as world:
+        limit = world.max_torque_nm
+        rng = np.random.default_rng(4)
+        for tau in [*rng.uniform(-3, 3, (200, 2)) * limit, limit, -limit, np.array([-0.0, 0.0])]:
+            world.command_torques(tau)
+            expected = np.clip(tau, -limit, limit)
+            assert world.applied_torques == expected.tolist()
+            assert [math.copysign(1, t) for t in world.applied_torques] == np.copysign(1, expected).tolist()
+        world.command_torques([1e9, -1e9])  # a list is taken as well
+        assert world.applied_torques == [limit[0], -limit[1]]
+
+
 def test_the_model_terms_in_one_call_are_the_wrapper_calls():
     with World(load_robot("jaco2dof"), torque_control=True) as world:
         physics = world.physics

@@ -196,10 +196,8 @@ class HybridController(Controller):
                 qdd = self.kp * (self._hold - q) - self.kd * qd
             tau = dyn.mass_matrix @ qdd + dyn.bias_nm
             tau_est = np.zeros(self.robot.dof)
-        self._extras = ts_extras(contact, guard_active(contact, self.params))
-        return Command(
-            self.command_kind, tau, tau_est_nm=tau_est, reference_rad=self._hold.copy(), extras=dict(self._extras)
-        )
+        self._extras = ts_extras(contact, guard_active(contact, self.params))  # a new dict and hold each period:
+        return Command(self.command_kind, tau, tau_est, self._hold, self._extras)  # the command may keep both
 
     def contact_frame(self, contact, dyn) -> tuple[list[float], list[float], list[list[float]]]:
         """Strategy II: (n, b, the columns of Jc), world frame, from the pressed cells' centroid. Plain floats:
@@ -209,14 +207,17 @@ class HybridController(Controller):
         n_local = (0.0, -math.sin(angle), math.cos(angle))  # bench.pushes.direction_in_link_frame
         radius = self.robot.link_radius_m
         r_local = (location, -radius * n_local[1], -radius * n_local[2])  # the contact point on the surface
-        rows = dyn.link_rotation.tolist()
+        floats = dyn.floats
+        rows = floats.link_rotation
         n = [row[1] * n_local[1] + row[2] * n_local[2] for row in rows]
         r = [row[0] * r_local[0] + row[1] * r_local[1] + row[2] * r_local[2] for row in rows]  # from the origin
         axis = [row[0] for row in rows]
         b = cross(axis, n)
-        jv, jw = dyn.link_jacobian_v.T.tolist(), dyn.link_jacobian_w.T.tolist()
+        (v0, v1), (v2, v3), (v4, v5) = floats.link_jacobian_v  # rows (3, 2): this controller's arm has two joints
+        (w0, w1), (w2, w3), (w4, w5) = floats.link_jacobian_w
         columns = [
-            [v + c for v, c in zip(jv_j, cross(jw_j, r), strict=True)] for jv_j, jw_j in zip(jv, jw, strict=True)
+            [v + c for v, c in zip(jv_j, cross(jw_j, r), strict=True)]
+            for jv_j, jw_j in (((v0, v2, v4), (w0, w2, w4)), ((v1, v3, v5), (w1, w3, w5)))
         ]
         return n, b, columns  # Jc column j: v_o + w x (p - o) for unit q_j'
 

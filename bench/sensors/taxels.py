@@ -64,6 +64,16 @@ def voltage_to_pressure(volts: np.ndarray | float, profile: TaxelProfile) -> np.
     return profile.saturation_pa / SATURATION_SHARPNESS * np.arctanh(ratio)
 
 
+def _pressed_pressure(volts: np.ndarray, profile: TaxelProfile) -> np.ndarray:
+    """voltage_to_pressure of pressed cells' volts (above press_threshold_v > 0): the clip at 0 is then a no-op and
+    left out, the rest done in place (the same numbers; a test keeps voltage_to_pressure as the oracle)."""
+    ratio = volts / profile.full_scale_v
+    np.minimum(ratio, math.tanh(SATURATION_SHARPNESS), out=ratio)
+    np.arctanh(ratio, out=ratio)
+    ratio *= profile.saturation_pa / SATURATION_SHARPNESS
+    return ratio
+
+
 @dataclass(frozen=True)
 class TaxelGrid:
     """Cell centres on a sheet (u along, v around), from a SheetGeometry and the pitch."""
@@ -308,7 +318,7 @@ def read_contact(
     if pressed.size == 0:
         return TaxelContact(False, 0, 0.0, 0.0, math.nan, math.nan, 0.0, 0.0)
     volts = frame_v[pressed]
-    p = voltage_to_pressure(volts, profile)
+    p = _pressed_pressure(volts, profile)
     total = float(p.sum())
     weighted_u, weighted_a, weighted_b = (p @ grid.centroid_basis[pressed]).tolist()  # one product for all three
     centroid_u = weighted_u / total

@@ -19,15 +19,62 @@ OBSERVATIONS = frozenset({"joint_state", "joint_torque", "eit_skin", "taxels", "
 SENSORS = frozenset({"joint_torque", "eit_skin", "taxels", "ft"})  # observations that need a sensor on the robot
 
 
-class Dynamics(NamedTuple):
-    """Model terms at the current state: M q'' + bias = tau + J^T F, and the pushed link's frame."""
+class DynamicsFloats(NamedTuple):
+    """Dynamics' fields as the plain floats the physics returns (rows of lists), for per-period paths that
+    compute in plain floats: a 2-joint arm's products are too small for numpy to pay off."""
 
-    mass_matrix: np.ndarray  # (dof, dof)
-    bias_nm: np.ndarray  # C(q, q') q' + g(q), (dof,)
-    link_origin_m: np.ndarray  # (3,) world position of the pushed link's frame
-    link_rotation: np.ndarray  # (3, 3) its axes in world coordinates
-    link_jacobian_v: np.ndarray  # (3, dof) linear Jacobian of the link frame's origin
-    link_jacobian_w: np.ndarray  # (3, dof) angular Jacobian of the link
+    mass_matrix: list[list[float]]
+    bias_nm: list[float]
+    link_origin_m: list[float]
+    link_rotation: list[list[float]]
+    link_jacobian_v: list[list[float]]
+    link_jacobian_w: list[list[float]]
+
+
+class _ArrayField:
+    """A Dynamics field read as an array, built from its plain floats on first read (then kept)."""
+
+    def __set_name__(self, owner, name: str) -> None:
+        self.name = name
+        self.index = DynamicsFloats._fields.index(name)
+
+    def __get__(self, obj, owner=None):
+        if obj is None:
+            return self
+        array = obj._arrays[self.index]
+        if array is None:
+            array = obj._arrays[self.index] = np.array(obj.floats[self.index], dtype=float)
+        return array
+
+
+class Dynamics:
+    """Model terms at the current state: M q'' + bias = tau + J^T F, and the pushed link's frame.
+
+    Each field reads as an array, built on first read: a controller pays only for the arrays it reads, and
+    `floats` gives the same values as plain floats (the physics' own lists). Immutable by convention, like the
+    NamedTuples here: change a field with `_replace`."""
+
+    __slots__ = ("_arrays", "floats")
+
+    mass_matrix = _ArrayField()  # (dof, dof)
+    bias_nm = _ArrayField()  # C(q, q') q' + g(q), (dof,)
+    link_origin_m = _ArrayField()  # (3,) world position of the pushed link's frame
+    link_rotation = _ArrayField()  # (3, 3) its axes in world coordinates
+    link_jacobian_v = _ArrayField()  # (3, dof) linear Jacobian of the link frame's origin
+    link_jacobian_w = _ArrayField()  # (3, dof) angular Jacobian of the link
+
+    def __init__(self, mass_matrix, bias_nm, link_origin_m, link_rotation, link_jacobian_v, link_jacobian_w):
+        """Each field as an array or as plain floats (nested lists, rows first)."""
+        values = (mass_matrix, bias_nm, link_origin_m, link_rotation, link_jacobian_v, link_jacobian_w)
+        self.floats = DynamicsFloats(*(v.tolist() if isinstance(v, np.ndarray) else v for v in values))
+        self._arrays: list[np.ndarray | None] = [None] * len(values)
+
+    def _replace(self, **changes) -> Dynamics:
+        """A copy with these fields changed (arrays or plain floats)."""
+        return Dynamics(**{**self.floats._asdict(), **changes})
+
+    def __repr__(self) -> str:
+        return f"Dynamics({', '.join(f'{k}={v!r}' for k, v in self.floats._asdict().items())})"
 
     def point_jacobian(self, point_m: np.ndarray) -> np.ndarray:
         """Jc (3, dof) of a world point fixed on the link: v_p = v_o + w x (p - o)."""

@@ -67,6 +67,7 @@ class World:
         initial = [float(q) for q in self._initial_q]
         self.physics.reset_joints(np.array(initial))
         self._speed_limits = self.max_speed_rad_s.tolist()
+        self._torque_limits = self.max_torque_nm.tolist()  # command_torques clips to these in plain floats
         self._torques = [0.0] * robot.dof
         self.step_calls = self.physics.step_calls(self.link)  # (push, step, torques): World.advance's per-step calls
         self.kinematics = self._chain_kinematics(initial)
@@ -195,14 +196,13 @@ class World:
         and Jacobians of a link (default: the pushed link)."""
         if link is None or link == self.link:  # the pushed link's frame is in the per-pose frame query already
             link = self.link
-            _, _, origin, rows = self._frames()
-            origin, rotation = np.array(origin), np.array(rows)
+            _, _, origin, rotation = self._frames()
         else:
             origin, rotation = self.link_pose(link)
         q = q_rad.tolist() if isinstance(q_rad, np.ndarray) else list(q_rad)
         qdot = qdot_rad_s.tolist() if isinstance(qdot_rad_s, np.ndarray) else list(qdot_rad_s)
         mass, bias, jv, jw = self.physics.model_terms(link, q, qdot)  # the Jacobians at the link frame's origin
-        return Dynamics(np.array(mass), np.array(bias), origin, rotation, np.array(jv), np.array(jw))
+        return Dynamics(mass, bias, origin, rotation, jv, jw)  # plain floats; arrays built when read
 
     # -- the arm ---------------------------------------------------------------------------------
     def joint_states(self) -> JointStates:
@@ -243,7 +243,8 @@ class World:
     def command_torques(self, tau_nm: np.ndarray) -> None:
         """Joint torques for the next control period (torque mode), clipped to the effort limits; they
         are re-issued before every physics step (TORQUE_CONTROL lasts one step)."""
-        self._torques = np.clip(np.asarray(tau_nm, dtype=float), -self.max_torque_nm, self.max_torque_nm).tolist()
+        tau = tau_nm.tolist() if isinstance(tau_nm, np.ndarray) else [float(t) for t in tau_nm]
+        self._torques = [min(max(t, -limit), limit) for t, limit in zip(tau, self._torque_limits, strict=True)]
 
     @property
     def applied_torques_nm(self) -> np.ndarray:
