@@ -12,6 +12,7 @@ from pydantic import ValidationError
 
 from bench import controllers
 from bench.controllers.base import OBSERVATIONS, Command, CommandKind, Controller, Observation
+from bench.episode.guards import check_command
 from bench.sensors.contact import Patch, sheet_of
 from bench.sensors.eit_skin import skin_model_for
 from bench.sensors.taxels import taxel_array_for
@@ -86,10 +87,11 @@ def test_controller_conforms(name):
     commands = run(controller, 7, observations(0))
     for command in commands:
         assert command.kind == cls.command_kind
-        assert command.values.shape == (ROBOT.dof,) and np.all(np.isfinite(command.values))
+        check_command(command, cls.command_kind, ROBOT.dof)  # what the episode takes: an array or plain floats
+        assert np.asarray(command.values, dtype=float).shape == (ROBOT.dof,)
         assert set(command.extras) <= set(cls.extra_channels)
         if command.tau_est_nm is not None:
-            assert command.tau_est_nm.shape == (ROBOT.dof,)
+            assert np.asarray(command.tau_est_nm, dtype=float).shape == (ROBOT.dof,)
 
 
 @pytest.mark.parametrize("name", controllers.names())

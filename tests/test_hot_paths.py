@@ -321,8 +321,10 @@ def test_the_guard_passes_the_usual_state_without_asking_the_excuse():
         ([1.0, 2.0, 3.0], False),
     ],
 )
-def test_the_command_check_rejects_exactly_the_non_finite_or_misshapen(values, ok):
-    command = Command("joint_torque", np.array(values))
+@pytest.mark.parametrize("as_list", [False, True])
+def test_the_command_check_rejects_exactly_the_non_finite_or_misshapen(values, ok, as_list):
+    """The same verdicts for an array and for plain floats (a controller may return either)."""
+    command = Command("joint_torque", list(values) if as_list else np.array(values))
     if ok:
         check_command(command, "joint_torque", 2)
     else:
@@ -330,6 +332,17 @@ def test_the_command_check_rejects_exactly_the_non_finite_or_misshapen(values, o
             check_command(command, "joint_torque", 2)
     with pytest.raises(TypeError, match="declared"):
         check_command(command, "joint_position", 2)
+
+
+@pytest.mark.parametrize("values", [[1, 2], [1.0, 2], [np.float64(1.0), np.float32(2.0)], [np.int64(1), 2.0]])
+def test_integers_and_numpy_scalars_are_numbers_too(values):
+    check_command(Command("joint_torque", values), "joint_torque", 2)
+
+
+@pytest.mark.parametrize("values", [(1.0, 2.0), [1.0, "2"], [1.0, [2.0]], [True, 1.0], [1.0, np.float32("nan")], None])
+def test_a_command_of_another_shape_or_type_is_rejected(values):
+    with pytest.raises(ValueError, match="finite numbers"):
+        check_command(Command("joint_torque", values), "joint_torque", 2)
 
 
 def test_a_hands_contact_point_velocity_and_direction_against_pybullet():

@@ -85,4 +85,4 @@ class AdmittanceController(Controller):
         else:
             tau_hat = self.kalman.step(observation.joint_torque_nm)[: self.robot.dof]
         q_ref = self.law.step(soft_deadband(tau_hat, self.params.deadband_nm))
-        return Command(self.command_kind, q_ref, tau_est_nm=np.array(tau_hat))
+        return Command(self.command_kind, q_ref, tau_hat)  # plain floats (bench.sim.interface.Command)

@@ -54,8 +54,8 @@ class AdmittanceLaw:
         self.e = [0.0] * len(self.theta0)
         self.edot = [0.0] * len(self.theta0)
 
-    def step(self, tau_nm: np.ndarray | list[float]) -> np.ndarray:
-        """Advance one period with tau held; return the clamped joint reference theta_0 + e."""
+    def step(self, tau_nm: np.ndarray | list[float]) -> list[float]:
+        """Advance one period with tau held; return the clamped joint reference theta_0 + e (plain floats)."""
         a00, a01, a10, a11, b0, b1 = self._coefficients
         taus = tau_nm.tolist() if isinstance(tau_nm, np.ndarray) else tau_nm
         if len(taus) != len(self.e):
@@ -76,4 +76,4 @@ class AdmittanceLaw:
             e_new.append(e)
             edot_new.append(edot)
         self.e, self.edot = e_new, edot_new
-        return np.array([theta0[j] + e for j, e in enumerate(e_new)])
+        return [theta0[j] + e for j, e in enumerate(e_new)]

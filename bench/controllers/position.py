@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 from bench.controllers.base import Command, Controller, Observation
 
 
@@ -14,9 +12,9 @@ class PositionController(Controller):
     yields = False  # it holds its pose against every push (Fig. 4)
 
     def reset(self, *, seed: int) -> None:
-        self._hold: np.ndarray | None = None
+        self._hold: list[float] | None = None
 
     def step(self, t_s: float, observation: Observation) -> Command:
         if self._hold is None:
-            self._hold = observation.q_rad.copy()
-        return Command(self.command_kind, self._hold.copy())
+            self._hold = observation.q_rad.tolist()  # plain floats, never written: every command may share it
+        return Command(self.command_kind, self._hold)

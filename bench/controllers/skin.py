@@ -68,7 +68,7 @@ class SkinController(Controller):
 
     def reset(self, *, seed: int) -> None:
         self._started = False
-        self._estimate = np.zeros(self.robot.dof)
+        self._estimate = [0.0] * self.robot.dof  # plain floats, a new list each frame
         self._extras = dict.fromkeys(self.extra_channels, 0.0)
 
     def step(self, t_s: float, observation: Observation) -> Command:
@@ -78,9 +78,9 @@ class SkinController(Controller):
         if observation.skin_frame_new:
             self._estimate = self._read(observation.skin_frame_v)
         q_ref = self.law.step(self._estimate)
-        return Command(self.command_kind, q_ref, tau_est_nm=self._estimate.copy(), extras=dict(self._extras))
+        return Command(self.command_kind, q_ref, self._estimate, None, self._extras)  # both replaced, never written
 
-    def _read(self, frame_v: np.ndarray) -> np.ndarray:
+    def _read(self, frame_v: np.ndarray) -> list[float]:
         winner, outputs = self.model.lms_outputs(frame_v)
         y = outputs[0].tolist()
         touched = y != [0.0, 0.0, 0.0, 0.0]  # lms_outputs zeroes the frames without a touch
@@ -92,7 +92,7 @@ class SkinController(Controller):
             "lms3": y[2],
             "lms4": y[3],
         }
-        return np.array(frame_estimate(y, self.params.combine))  # combined's or winner_take_all's, one frame
+        return frame_estimate(y, self.params.combine)  # combined's or winner_take_all's, one frame
 
     @classmethod
     def unsupported_reason(cls, robot: RobotDescriptor, scenario_kind: str) -> str | None:

@@ -6,6 +6,8 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
+import numpy as np
+
 from bench.sim.interface import Command
 
 # Divergence guard (checked every control period): margins beyond the robot's own limits.
@@ -62,5 +64,13 @@ def check_command(command: Command, declared_kind: str, dof: int) -> None:
     if command.kind != declared_kind:
         raise TypeError(f"command kind {command.kind!r}, declared {declared_kind!r}")
     values = command.values
-    if values.shape != (dof,) or not all(map(math.isfinite, values.tolist())):
+    if isinstance(values, np.ndarray):
+        ok = values.shape == (dof,) and all(map(math.isfinite, values.tolist()))
+    else:  # a list of plain floats (ints and numpy scalars pass too; bool does not)
+        try:
+            ok = type(values) is list and len(values) == dof and all(map(math.isfinite, values))
+        except TypeError:  # not numbers
+            ok = False
+        ok = ok and bool not in map(type, values)
+    if not ok:
         raise ValueError(f"command values must be {dof} finite numbers, got {command.values!r}")

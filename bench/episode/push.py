@@ -21,7 +21,7 @@ import numpy as np
 from bench.episode.hand import HandPush
 from bench.episode.loop import Task
 from bench.sensors.contact import Patch, PatchSite, sheet_of
-from bench.sim.interface import Command, Observation
+from bench.sim.interface import Command, Observation, floats_of
 from bench.sim.kinematics import ChainFrames, push_truth
 from bench.sim.physics import JointStates
 from bench.sim.trace import Trace, push_trace_columns
@@ -259,13 +259,13 @@ class PushTask(Task):
         if command.kind == "joint_torque":
             motor = self.world.applied_torques  # as clipped and issued
             tau_cmd = motor
-            q_ref = self._no_joints if command.reference_rad is None else command.reference_rad.tolist()
+            q_ref = self._no_joints if command.reference_rad is None else floats_of(command.reference_rad)
         else:
             motor = state.applied_torque_list  # the velocity motor's torque, as PyBullet applied it
             tau_cmd = self._no_joints
-            q_ref = command.values.tolist()
+            q_ref = floats_of(command.values)
         tau_meas = self._no_joints if self._tau_meas is None else self._tau_meas
-        tau_est = self._no_joints if command.tau_est_nm is None else command.tau_est_nm.tolist()
+        tau_est = self._no_joints if command.tau_est_nm is None else floats_of(command.tau_est_nm)
         # the ground truth's columns (force, point, tau_true) are written after the fact (_write_truth)
         row[: self._period_columns] = [
             t, *self._no_force, *self._no_point, *q, *qdot, *q_ref, *self._no_torque, *tau_meas, *tau_est, *tau_cmd,

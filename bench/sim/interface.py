@@ -101,14 +101,20 @@ class Observation(NamedTuple):
     task: Any = None  # contact tasks: the task's ContactReference at t_s (bench.spec.contact)
 
 
+def floats_of(vector: np.ndarray | list[float]) -> list[float]:
+    """A command's vector as plain floats (a list is taken as it is)."""
+    return vector if type(vector) is list else vector.tolist()
+
+
 NO_EXTRAS: MappingProxyType[str, float] = MappingProxyType({})  # a command's extras when it records none
 
 
 class Command(NamedTuple):
-    """A controller's output: joint references or torques, plus what it wants recorded."""
+    """A controller's output: joint references or torques, plus what it wants recorded. Each vector is an array
+    or a list of plain floats (dof,): a controller that computes in plain floats need not build an array."""
 
     kind: CommandKind
-    values: np.ndarray
-    tau_est_nm: np.ndarray | None = None  # its estimate of the external joint torque, if it makes one
-    reference_rad: np.ndarray | None = None  # a torque controller's desired joint positions, for the trace
+    values: np.ndarray | list[float]
+    tau_est_nm: np.ndarray | list[float] | None = None  # its estimate of the external joint torque, if it makes one
+    reference_rad: np.ndarray | list[float] | None = None  # a torque controller's desired joint positions
     extras: dict[str, float] | MappingProxyType[str, float] = NO_EXTRAS  # extra trace channels (see extra_channels)
