@@ -213,13 +213,11 @@ def test_sweep_command_writes_results_table_and_figures(tmp_path, capsys):
     }
 
 
-# 20 runs of 60 s (~0.6 s each here), the interrupt sent once two are recorded: the other 18 take several seconds,
-# so it lands mid-sweep even on a loaded machine (with 30 s runs and three records, a loaded run once finished first).
 RESUME_SWEEP = """\
 name: resumable
 controllers: [admittance]
 scenario:
-  duration: 60.0
+  duration: 30.0
   pushes: []
 grid:
   seed: {start: 0, stop: 19, step: 1}
@@ -230,17 +228,26 @@ def test_resume_after_an_interrupted_sweep_completes_it_without_rerunning_finish
     path = write(tmp_path, "resumable.sweep.yaml", RESUME_SWEEP)
     out = tmp_path / "out"
     command = [sys.executable, "-m", "bench", "sweep", str(path), "--out", str(out), "--workers", "2"]
-    proc = subprocess.Popen(command, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # SIGINT as a terminal's Ctrl-C finds it: a shell starting pytest in the background leaves SIGINT ignored, the
+    # child inherits that, and Python installs no KeyboardInterrupt handler then (the sweep would run to its end).
+    proc = subprocess.Popen(
+        command,
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     records = out / RECORDS_DIR
     deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and (not records.is_dir() or len(list(records.glob("*.json"))) < 2):
+    while time.monotonic() < deadline and (not records.is_dir() or len(list(records.glob("*.json"))) < 3):
         time.sleep(0.02)
     proc.send_signal(signal.SIGINT)
     _, stderr = proc.communicate(timeout=60)
     assert proc.returncode == 130, stderr[-2000:]
     assert "interrupted" in stderr and "--resume" in stderr
     finished = {p.name: (p.read_bytes(), p.stat().st_mtime_ns) for p in records.glob("*.json")}
-    assert 2 <= len(finished) < 20
+    assert 3 <= len(finished) < 20
     summary = json.loads((out / "summary.json").read_text())  # rebuilt on the interrupt, from the records
     assert sorted(f"{r['scenario']}__admittance__seed{r['seed']}.json" for r in summary["runs"]) == sorted(finished)
     for run in summary["runs"]:
