@@ -93,3 +93,19 @@ def test_a_hand_period_is_judged_against_its_replay_and_shown_against_the_script
     assert "1.11x its replay (bound 1.1) FAIL" in text
     times.pop("test_control_period[admittance]")
     assert ratio_report(bench_json(times))[1] is True
+
+
+def test_results_without_a_baseline_still_judge_what_needs_none():
+    """One benchmark file run alone (e.g. the writer's at 100,000 runs): no ratios, the rest judged as usual."""
+    results = bench_json({"test_control_period[position]": 57.0 * PERIODS_PER_ROUND, "test_render_fig5": 12.5e6})
+    results["benchmarks"].append(
+        {"name": "test_writer_bookkeeping", "stats": {"median": 9.0}, "extra_info": {"worst_ms_per_run": 0.46}}
+    )
+    text, ok = ratio_report(results)
+    lines = text.splitlines()
+    assert lines[0].startswith("no baseline (test_plain_step_baseline)")
+    assert "test_control_period[position]: 57.0 us a period (no baseline in these results: no ratio)" in lines
+    assert "test_writer_bookkeeping: worst_ms_per_run 0.46 ms (bound <= 1 ms) PASS" in lines
+    assert ok is True
+    results["benchmarks"][-1]["extra_info"]["worst_ms_per_run"] = 1.2
+    assert ratio_report(results)[1] is False

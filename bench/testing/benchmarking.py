@@ -152,7 +152,7 @@ class _Run(NamedTuple):
 
     medians: dict[str, float]
     info: dict[str, dict]
-    base: float
+    base: float | None  # None: the results hold no baseline
 
     def per_period_us(self, median: float) -> float:
         return median / PERIODS_PER_ROUND * 1e6
@@ -207,6 +207,13 @@ def _hand_period(name: str, median: float, run: _Run):
     return line, ok
 
 
+def _without_baseline(name: str, median: float, run: _Run):
+    """A period when the results hold no baseline (e.g. one benchmark file run alone): its time, no ratio."""
+    if run.base is not None or not name.startswith((FLOOR_TEST, PERIOD_TEST)):
+        return None
+    return f"{name}: {run.per_period_us(median):.1f} us a period (no baseline in these results: no ratio)", None
+
+
 def _floor(name: str, median: float, run: _Run):
     if not name.startswith(FLOOR_TEST):
         return None
@@ -248,6 +255,7 @@ JUDGES: tuple[Judge, ...] = (
     _speed_up,
     _hand_replay,
     _hand_period,
+    _without_baseline,
     _floor,
     _absolute,
     _control_period,
@@ -260,10 +268,11 @@ def ratio_report(results: dict) -> tuple[str, bool]:
     benchmark from the first of JUDGES that knows its kind, and whether every bounded figure is in bounds."""
     medians = {b["name"]: b["stats"]["median"] for b in results["benchmarks"]}
     base = medians.get(BASELINE)
-    if base is None:
-        return (f"no baseline ({BASELINE}) in the results", False)
     run = _Run(medians, {b["name"]: b.get("extra_info", {}) for b in results["benchmarks"]}, base)
-    lines = [f"baseline {BASELINE}: {run.per_period_us(base):.1f} us a period (10 plain stepSimulation calls)"]
+    if base is None:  # what needs no baseline is still judged (the writer, the speed-ups, the absolute bounds)
+        lines = [f"no baseline ({BASELINE}) in these results: periods without ratios"]
+    else:
+        lines = [f"baseline {BASELINE}: {run.per_period_us(base):.1f} us a period (10 plain stepSimulation calls)"]
     ok = True
     for name, median in medians.items():
         if name == BASELINE:
