@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import datetime as dt
+import importlib.util
 import os
 import sys
 from pathlib import Path
@@ -212,6 +213,11 @@ def _executor(args: argparse.Namespace):
             raise _UsageError(f"--{flag.replace('_', '-')} must be at least 1")
     if args.resume and args.out is None:
         raise _UsageError("--resume needs --out DIR (the results directory to complete)")
+    if (args.scheduler or args.dask_local is not None) and importlib.util.find_spec("distributed") is None:
+        flag = "--scheduler" if args.scheduler else "--dask-local"
+        raise _UsageError(
+            f"{flag} runs on Dask, which is not installed: pip install -e '.[dask]' (or 'touchbench[dask]')"
+        )
     serial = args.serial or getattr(args, "gui", False)
     return suite.make_executor(
         serial=serial, workers=args.workers, scheduler=args.scheduler, dask_local=args.dask_local

@@ -196,3 +196,16 @@ def test_the_command_reports_a_run_that_killed_its_worker_and_exits_1(tiny, kill
     assert killer in table[0] and table[3].split()[:3] == ["push", "0", "0.38/270"]  # the comparison still prints
     statuses = [r["status"] for r in json.loads((tmp_path / "summary.json").read_text())["runs"]]
     assert statuses == ["ok", "crashed", "ok"]
+
+
+@pytest.mark.parametrize("flag", [["--dask-local", "2"], ["--scheduler", "tcp://127.0.0.1:1"]])
+def test_without_the_dask_extra_the_dask_flags_exit_2_with_the_install_command(flag, tmp_path, monkeypatch, capsys):
+    import importlib.util
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name == "distributed" else real(name, *a))
+    out = tmp_path / "out"
+    scenario = Path(__file__).resolve().parents[1] / "scenarios" / "idle.yaml"
+    assert main(["run", str(scenario), *flag, "--out", str(out)]) == 2
+    assert "runs on Dask, which is not installed: pip install -e '.[dask]'" in capsys.readouterr().err
+    assert not out.exists()  # nothing ran
