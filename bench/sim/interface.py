@@ -1,9 +1,10 @@
 """The interface types the world and the controllers share: what a controller observes and what it commands.
 
 A controller sees an Observation and returns a Command; the episode builds the one and applies the other, so a
-controller never touches the physics client and can be tested with no physics at all. They are NamedTuples:
-immutable, and built every control period for a fraction of a frozen dataclass's cost (change a field with
-`_replace`). They are not validated when built; the episode checks a controller's command (bench.episode.guards).
+controller never touches the physics client and can be tested with no physics at all. Observation and Command
+are NamedTuples: immutable, and built every control period for a fraction of a frozen dataclass's cost (change a
+field with `_replace`); Dynamics builds its arrays only when read. They are not validated when built; the episode
+checks a controller's command (bench.episode.guards).
 """
 
 from __future__ import annotations
