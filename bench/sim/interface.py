@@ -9,6 +9,7 @@ checks a controller's command (bench.episode.guards).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from types import MappingProxyType
 from typing import Any, Literal, NamedTuple
 
@@ -21,15 +22,15 @@ SENSORS = frozenset({"joint_torque", "eit_skin", "taxels", "ft"})  # observation
 
 
 class DynamicsFloats(NamedTuple):
-    """Dynamics' fields as the plain floats the physics returns (rows of lists), for per-period paths that
-    compute in plain floats: a 2-joint arm's products are too small for numpy to pay off."""
+    """Dynamics' fields as the plain floats the physics returns (sequences, matrices as sequences of rows), for
+    per-period paths that compute in plain floats: a 2-joint arm's products are too small for numpy to pay off."""
 
-    mass_matrix: list[list[float]]
-    bias_nm: list[float]
-    link_origin_m: list[float]
-    link_rotation: list[list[float]]
-    link_jacobian_v: list[list[float]]
-    link_jacobian_w: list[list[float]]
+    mass_matrix: Sequence[Sequence[float]]
+    bias_nm: Sequence[float]
+    link_origin_m: Sequence[float]
+    link_rotation: Sequence[Sequence[float]]
+    link_jacobian_v: Sequence[Sequence[float]]
+    link_jacobian_w: Sequence[Sequence[float]]
 
 
 class _ArrayField:
