@@ -104,17 +104,28 @@ def test_stdout_is_the_comparison_table_only(suite_run):
     assert any(line.startswith("idle ") for line in lines)
 
 
-def test_invalid_input_exits_2_and_runs_nothing(write_scenario, tmp_path):
+def test_invalid_input_exits_2_and_runs_nothing(write_scenario, tmp_path, capsys):
+    """The process's exit code once (the console script's path), then the same verdicts from main() in-process."""
     bad = write_scenario("duration: 5\npushes:\n  - {strat: 1}\n", "bad.yaml")
     out = tmp_path / "never"
     proc = touchbench("run", str(bad), str(SCENARIOS / "idle.yaml"), "--out", str(out))
     assert proc.returncode == 2
     assert f"{bad}:3:" in proc.stderr and "pushes[0].strat" in proc.stderr
     assert not out.exists()
-    assert touchbench("validate", str(bad)).returncode == 2
-    assert touchbench("validate", str(SCENARIOS)).returncode == 0
-    assert touchbench("run", str(SCENARIOS / "idle.yaml"), "--controllers", "pid").returncode == 2
-    assert touchbench("frobnicate").returncode == 2
+    assert exit_code(["validate", str(bad)]) == 2
+    assert f"{bad}:3:" in capsys.readouterr().err
+    assert exit_code(["validate", str(SCENARIOS)]) == 0
+    assert exit_code(["run", str(SCENARIOS / "idle.yaml"), "--controllers", "pid", "--out", str(out)]) == 2
+    assert not out.exists()
+    assert exit_code(["frobnicate"]) == 2
+
+
+def exit_code(argv: list[str]) -> int:
+    """What `touchbench ARGV` exits with, in this process (main's code, or the SystemExit a bad input raises)."""
+    try:
+        return main(argv)
+    except SystemExit as exc:
+        return exc.code
 
 
 def test_list_and_schema(capsys):
