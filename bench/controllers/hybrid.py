@@ -213,11 +213,9 @@ class HybridController(Controller):
         r = [row[0] * r_local[0] + row[1] * r_local[1] + row[2] * r_local[2] for row in rows]  # from the origin
         axis = [row[0] for row in rows]
         b = cross(axis, n)
-        (v0, v1), (v2, v3), (v4, v5) = floats.link_jacobian_v  # rows (3, 2): this controller's arm has two joints
-        (w0, w1), (w2, w3), (w4, w5) = floats.link_jacobian_w
+        jv, jw = zip(*floats.link_jacobian_v, strict=True), zip(*floats.link_jacobian_w, strict=True)  # columns
         columns = [
-            [v + c for v, c in zip(jv_j, cross(jw_j, r), strict=True)]
-            for jv_j, jw_j in (((v0, v2, v4), (w0, w2, w4)), ((v1, v3, v5), (w1, w3, w5)))
+            [v + c for v, c in zip(jv_j, cross(jw_j, r), strict=True)] for jv_j, jw_j in zip(jv, jw, strict=True)
         ]
         return n, b, columns  # Jc column j: v_o + w x (p - o) for unit q_j'
 

@@ -76,12 +76,9 @@ class PushForce:
     def hold(self, first_step: int, n_steps: int, force_n: float) -> None:
         """Set the force of steps first_step .. first_step + n_steps - 1 within the window (a zero-order hold)."""
         j = first_step - self.first_step
-        if j >= 0 and j + n_steps <= len(self.forces):  # the usual period: wholly inside the window
-            self.forces[j : j + n_steps] = [force_n] * n_steps
-            return
-        lo = max(0, first_step - self.first_step)
-        hi = min(len(self.forces), first_step + n_steps - self.first_step)
-        self.forces[lo:hi] = [force_n] * max(0, hi - lo)
+        lo, hi = max(0, j), min(len(self.forces), j + n_steps)
+        if hi > lo:
+            self.forces[lo:hi] = [force_n] * (hi - lo)
 
     def window(self, first_step: int, n_steps: int) -> list[float]:
         """The forces of steps first_step .. first_step + n_steps - 1 (0 outside the push)."""

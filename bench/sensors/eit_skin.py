@@ -89,8 +89,7 @@ class SkinModel:
         if len(patches) == 1 and patches[0].touches(self.sheet):  # the usual frame: one patch, off the seam
             patch = patches[0]
             centres = patch.images(self.sheet)
-            response = float(saturation(patch.pressure_pa, self.profile)) if responses is None else responses[0]
-            scale = full * response
+            scale = full * self._response(patches, responses, 0)
             if len(centres) == 1 and scale > 1e-300:  # the sum below's values: 0 + x is x, and no x underflows to 0
                 elements, fractions = self.coverage.fractions(centres[0], patch.radius_m)
                 return elements, 1.0 + fractions * scale
@@ -98,12 +97,16 @@ class SkinModel:
         for i, patch in enumerate(patches):
             if not patch.touches(self.sheet):
                 continue
-            response = float(saturation(patch.pressure_pa, self.profile)) if responses is None else responses[i]
+            response = self._response(patches, responses, i)
             for centre in patch.images(self.sheet):
                 elements, fractions = self.coverage.fractions(centre, patch.radius_m)
                 rise[elements] += fractions * (full * response)
         touched = np.flatnonzero(rise)
         return touched, 1.0 + rise[touched]
+
+    def _response(self, patches: list[Patch], responses: list[float] | None, i: int) -> float:
+        """Patch i's response: given (the film's memory), else its saturation at its pressure."""
+        return float(saturation(patches[i].pressure_pa, self.profile)) if responses is None else responses[i]
 
     def delta_v(self, patches: list[Patch], responses: list[float] | None = None) -> np.ndarray:
         """dV = V - V_no_touch in volts, (208,), by the profile's forward model (fast or exact)."""

@@ -81,7 +81,7 @@ class ChainKinematics:
 def push_truth(frames: ChainFrames, force_n: np.ndarray, direction_local: np.ndarray, point_local: np.ndarray):
     """Ground truth of one push at n poses: (force (n, 3), contact point (n, 3), joint torques (n, dof)), world,
     for its force magnitudes (n,) along its link-frame direction (3,) or (n, 3), at its link-frame point (3,):
-    tau_j = a_j . ((p - o_j) x F), as World.pushes_in_world at one pose."""
+    tau_j = a_j . ((p - o_j) x F) (World.pushes_in_world gives it at the current pose)."""
     rotation = frames.link_rotation
     direction = np.asarray(direction_local, dtype=float)
     world_direction = (

@@ -7,6 +7,7 @@ the side the hand comes from. Ground truth (world force, contact point, joint to
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import NamedTuple
 
 import numpy as np
@@ -152,15 +153,8 @@ class World:
 
     def contact_in_world(self, contact: ContactGeometry) -> tuple[list[float], list[float]]:
         """(the contact point, the push's force direction), world, at the current pose (a hand's p0 and d0)."""
-        _, _, (lx, ly, lz), rows = self._frames()
-        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rows
-        cx, cy, cz = contact.point_list
-        point = [
-            lx + r00 * cx + r01 * cy + r02 * cz,
-            ly + r10 * cx + r11 * cy + r12 * cz,
-            lz + r20 * cx + r21 * cy + r22 * cz,
-        ]
-        return point, rotate(rows, contact.direction_list)  # the point as hand_contact's (0 displacement at p0)
+        _, _, link_origin, rows = self._frames()
+        return list(_on_link(link_origin, rows, contact.point_list)), rotate(rows, contact.direction_list)
 
     def hand_contact(
         self, contact: ContactGeometry, qdot_rad_s: list[float], origin: list[float], direction: list[float]
@@ -169,12 +163,9 @@ class World:
         along the world unit vector `direction`, its speed along it, the contact turned to apply `direction`).
         A point on the link moves at sum_j qd_j a_j x (p - o_j) over the (revolute) joints; the turned contact
         carries R^T d as its link-frame direction."""
-        origins, axes, (lx, ly, lz), rows = self._frames()
+        origins, axes, link_origin, rows = self._frames()
         (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rows
-        cx, cy, cz = contact.point_list
-        px = lx + r00 * cx + r01 * cy + r02 * cz
-        py = ly + r10 * cx + r11 * cy + r12 * cz
-        pz = lz + r20 * cx + r21 * cy + r22 * cz
+        px, py, pz = _on_link(link_origin, rows, contact.point_list)  # as contact_in_world's p0, bit for bit
         vx = vy = vz = 0.0
         for qd, (jx, jy, jz), (ax, ay, az) in zip(qdot_rad_s, origins, axes, strict=True):
             rx, ry, rz = px - jx, py - jy, pz - jz
@@ -284,6 +275,15 @@ class World:
             if torques is not None:
                 set_torques(forces=torques)
             step()
+
+
+def _on_link(
+    link_origin: Sequence[float], rows: Sequence[Sequence[float]], point_local: Sequence[float]
+) -> tuple[float, float, float]:
+    """A point given in the link frame, in the world: o + R p (plain floats: a per-period path of the hands)."""
+    (lx, ly, lz), (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = link_origin, *rows
+    cx, cy, cz = point_local
+    return lx + r00 * cx + r01 * cy + r02 * cz, ly + r10 * cx + r11 * cy + r12 * cz, lz + r20 * cx + r21 * cy + r22 * cz
 
 
 def _rotation_rows(q: tuple[float, float, float, float]) -> tuple[tuple[float, float, float], ...]:

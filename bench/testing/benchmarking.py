@@ -186,10 +186,15 @@ def _speed_up(name: str, median: float, run: _Run):
     return f"{name}: speed-up {info['ratio']:.2f}x (bound >= {info['bound']:g}) {_verdict(ok)}", ok
 
 
+def _period_only(name: str, median: float, run: _Run, note: str) -> tuple[str, None]:
+    """A period's time with a note in place of a ratio (no bound to judge)."""
+    return f"{name}: {run.per_period_us(median):.1f} us a period ({note})", None
+
+
 def _hand_replay(name: str, median: float, run: _Run):
     if not name.startswith(HAND_REPLAY_TEST):
         return None
-    return f"{name}: {run.per_period_us(median):.1f} us a period (the hand episode replayed, no hand computed)", None
+    return _period_only(name, median, run, "the hand episode replayed, no hand computed")
 
 
 def _hand_period(name: str, median: float, run: _Run):
@@ -211,7 +216,7 @@ def _without_baseline(name: str, median: float, run: _Run):
     """A period when the results hold no baseline (e.g. one benchmark file run alone): its time, no ratio."""
     if run.base is not None or not name.startswith((FLOOR_TEST, PERIOD_TEST)):
         return None
-    return f"{name}: {run.per_period_us(median):.1f} us a period (no baseline in these results: no ratio)", None
+    return _period_only(name, median, run, "no baseline in these results: no ratio")
 
 
 def _floor(name: str, median: float, run: _Run):
