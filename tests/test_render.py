@@ -21,11 +21,11 @@ from bench.execution.local import SerialExecutor
 from bench.execution.suite import load_scenarios, run_suite
 from bench.render import RenderError, select_runs
 from bench.render.animation import Animation, frame_times
-from bench.render.overlay import arrow_pixels, force_colour
-from bench.render.replay import load_replay
+from bench.render.overlay import MARKER_PX, arrow_pixels, draw_overlay, force_colour
+from bench.render.replay import hand_target_points, load_replay
 from bench.render.scene import Scene
 from bench.reporting import build_report, load_results
-from bench.reporting.load import Results, Run
+from bench.reporting.load import Results, Run, load_trace
 from bench.results.writer import ResultsWriter
 from bench.sim.physics import Physics
 from bench.spec.robot import load_robot
@@ -180,6 +180,74 @@ def test_a_contact_trace_draws_the_arm_and_the_tip_s_normal_force(tmp_path):
     row, col = _arrow_sample(tail, head)
     colour = np.array(force_colour(0))
     assert np.array_equal(frames[1][row, col], colour) and not np.array_equal(frames[0][row, col], colour)
+
+
+HAND_YAML = """\
+duration: 2.0
+pushes:
+  - {start: 0.3, duration: 1.6, peak: 40.0, profile: hand, target_m: 0.08, move_s: 1.0, location: 0.38, direction: up}
+"""
+
+
+def test_a_hand_s_target_is_placed_from_its_first_push_along_its_force():
+    """p0 + target_m d0 with d0 the first nonzero force's direction and p0 that sample's point less its
+    displacement; samples before the force acts (nan points) and a zero force do not choose them."""
+    origin, direction = np.array([0.3, 0.1, 0.5]), np.array([0.0, -0.6, 0.8])
+    disp = np.array([np.nan, 0.0, 0.002, 0.01, 0.03])
+    target = np.array([0.0, 0.001, 0.01, 0.03, 0.05])
+    magnitude = np.array([0.0, 0.0, 4.0, 9.0, 12.0])
+    drift = np.array([0.0, 0.0, 0.0, 0.002, 0.004])[:, None] * np.array([1.0, 0.0, 0.0])  # off d0: the arc
+    points = origin + disp[:, None] * direction + drift
+    points[0] = np.nan
+    forces = magnitude[:, None] * direction
+    targets, goal = hand_target_points(points, forces, target, disp, 0.05)
+    np.testing.assert_allclose(targets, origin + target[:, None] * direction, atol=1e-15)
+    np.testing.assert_allclose(goal, origin + 0.05 * direction, atol=1e-15)
+    never = hand_target_points(points, 0.0 * forces, target, disp, 0.05)
+    assert np.all(np.isnan(never[0])) and np.all(np.isnan(never[1]))
+
+
+@pytest.fixture(scope="module")
+def hand_results(tmp_path_factory) -> Path:
+    root = tmp_path_factory.mktemp("hand")
+    (root / "hand_up.yaml").write_text(HAND_YAML, encoding="utf-8")
+    out = root / "results"
+    run_suite(make_jobs(load_scenarios([root / "hand_up.yaml"]), ["admittance"]), SerialExecutor(), ResultsWriter(out))
+    return out
+
+
+def test_a_hand_run_s_target_and_goal_are_drawn_where_they_are_in_the_world(hand_results):
+    """The replay's target and goal agree with the trace's displacement along d0 from p0, and the overlay draws
+    the ring and the cross at their projections (the drawing changes nothing farther away)."""
+    (run,) = load_results([hand_results]).runs
+    replay = load_replay(run, 2)
+    trace, _ = load_trace(run)
+    goal, targets = replay.goals_m[0], replay.targets_m[:, 0]
+    hand = np.isfinite(trace["hand0_target_m"])
+    assert hand.sum() > 100 and np.all(np.isfinite(targets[hand])) and np.all(np.isnan(targets[~hand]))
+    acting = hand & (np.linalg.norm(replay.forces_n[:, 0], axis=1) > 0)
+    direction = replay.forces_n[acting][0, 0] / np.linalg.norm(replay.forces_n[acting][0, 0])
+    origin = goal - 0.08 * direction
+    np.testing.assert_allclose(np.linalg.norm(goal - origin), 0.08)
+    along = (replay.points_m[acting, 0] - origin) @ direction  # the recorded contact point, along d0 from p0
+    # to 1e-7 m (a pixel is ~3 mm here): the hand's displacement and the recorded point come from two kinematics,
+    # the chain's and PyBullet's single-precision frames (tests/test_hand.py allows 2e-8 at the tip after 1 s)
+    np.testing.assert_allclose(along, trace["hand0_disp_m"][acting], atol=1e-7)
+    np.testing.assert_allclose((targets[hand] - origin) @ direction, trace["hand0_target_m"][hand], atol=1e-12)
+    i = int(np.flatnonzero(hand)[0])  # the target at p0, 8 cm from the goal
+    with Scene(load_robot("jaco2dof"), 320, 240) as scene:
+        image, camera = scene.render(replay.q_rad[i]), scene.camera
+    kwargs = dict(label="x", time_s=0.0, points_m=np.zeros((1, 3)), forces_n=np.zeros((1, 3)), force_names=["p"])
+    plain = draw_overlay(image, camera, **kwargs)
+    marked = draw_overlay(image, camera, targets_m=targets[i : i + 1], goals_m=goal[None], **kwargs)
+    changed = np.argwhere(np.any(plain != marked, axis=2))[:, ::-1]  # (x, y)
+    centres = camera.project(np.array([targets[i], goal]))
+    assert np.hypot(*(centres[0] - centres[1])) > 2 * MARKER_PX  # two markers, not one
+    nearest = np.min(np.linalg.norm(changed[:, None, :] - centres[None], axis=2), axis=1)
+    assert len(changed) > 20 and nearest.max() <= MARKER_PX * np.sqrt(2) + 2
+    assert np.all(np.any(marked[changed[:, 1], changed[:, 0]] == np.array(force_colour(0)), axis=1))
+    for centre in centres:  # each marker drew near its centre
+        assert np.min(np.linalg.norm(changed - centre, axis=1)) <= MARKER_PX
 
 
 # -- the command ---------------------------------------------------------------------------------------------------

@@ -89,6 +89,8 @@ class Animation:
                             points_m=replay.points_m[i],
                             forces_n=replay.forces_n[i],
                             force_names=replay.force_names,
+                            targets_m=replay.targets_m[i],
+                            goals_m=replay.goals_m,
                             m_per_n=replay.arrow_m_per_n,
                             ended=time_s > replay.end_s + 1e-9,
                             show_time=p == 0,

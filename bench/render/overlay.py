@@ -1,6 +1,6 @@
 """What TinyRenderer cannot draw, drawn on its image: per force an arrow whose head is at the contact point and
-which points the way the force acts on the arm (its length scaled by the force), and the panel's text: the
-controller's label, the time, each force in newtons."""
+which points the way the force acts on the arm (its length scaled by the force); per hand push its moving target
+(a ring) and its goal (a cross); and the panel's text: the controller's label, the time, each force in newtons."""
 
 from __future__ import annotations
 
@@ -18,6 +18,7 @@ CONTACT_ARROW_M_PER_N = 0.03  # a contact task's 2-12 N on Wang and Li's 1.2 m a
 MIN_FORCE_N = 0.05  # below this no arrow is drawn (the push is not acting)
 ARROW_WIDTH_PX = 3
 HEAD_PX = 9.0
+MARKER_PX = 5  # a hand's target ring's radius and its goal cross's half-width
 TEXT_RGB = (20, 20, 20)
 # Pushes take the palette from its end (controllers' colours come from its start in the report's figures).
 FORCE_COLOURS = tuple(PALETTE[i] for i in (3, 4, 1, 6, 8, 5))
@@ -61,6 +62,17 @@ def _arrow(draw: ImageDraw.ImageDraw, tail: np.ndarray, head: np.ndarray, colour
     draw.polygon([tuple(head), tuple(base + wing * normal), tuple(base - wing * normal)], fill=colour)
 
 
+def _hand_markers(
+    draw: ImageDraw.ImageDraw, camera: Camera, target_m: np.ndarray, goal_m: np.ndarray, colour: tuple[int, int, int]
+) -> None:
+    """A hand push's goal as a cross and its target, where it is now on its way there, as a ring."""
+    (gx, gy), (tx, ty) = camera.project(np.array([goal_m, target_m]))
+    r = MARKER_PX
+    draw.line([(gx - r, gy - r), (gx + r, gy + r)], fill=colour, width=2)
+    draw.line([(gx - r, gy + r), (gx + r, gy - r)], fill=colour, width=2)
+    draw.ellipse([(tx - r, ty - r), (tx + r, ty + r)], outline=colour, width=2)
+
+
 def draw_overlay(
     image: np.ndarray,
     camera: Camera,
@@ -70,11 +82,15 @@ def draw_overlay(
     points_m: np.ndarray,
     forces_n: np.ndarray,
     force_names: Sequence[str],
+    targets_m: np.ndarray | None = None,
+    goals_m: np.ndarray | None = None,
     m_per_n: float = PUSH_ARROW_M_PER_N,
     ended: bool = False,
     show_time: bool = True,
 ) -> np.ndarray:
-    """The rendered image with the arrows and text drawn on it (a new array). show_time: write the clock (an
+    """The rendered image with the arrows, the hands' markers and the text drawn on it (a new array). targets_m and
+    goals_m (k, 3): each hand push's target now and its goal, nan for other forces and outside the hand's push
+    (the markers show whatever the force: a hand ahead of its target pushes with 0 N). show_time: write the clock (an
     animation writes it in its first panel only: the time is common, and a still panel then stays unchanged
     from frame to frame, which the GIF stores in a few bytes)."""
     picture = Image.fromarray(image)
@@ -82,6 +98,10 @@ def draw_overlay(
     height = camera.height_px
     font = _font(max(10, height // 18))
     lines = []
+    if targets_m is not None and goals_m is not None:
+        for k, (target, goal) in enumerate(zip(targets_m, goals_m, strict=True)):
+            if np.all(np.isfinite(target)) and np.all(np.isfinite(goal)):
+                _hand_markers(draw, camera, target, goal, force_colour(k))
     for k, (point, force) in enumerate(zip(points_m, forces_n, strict=True)):
         magnitude = float(np.linalg.norm(force))
         if magnitude >= MIN_FORCE_N:

@@ -1,6 +1,7 @@
 """A recorded run's trace read for drawing: its joint angles and, per sample, where each force acts and how.
 
-Push traces give each push k's contact point and force (`p{k}x..`, `f{k}x..`, world frame, N). Contact-task
+Push traces give each push k's contact point and force (`p{k}x..`, `f{k}x..`, world frame, N); a hand push's
+also its target along d0 from p0 (`hand{k}_target_m`, bench.episode.hand), placed in the world here. Contact-task
 traces (Wang and Li) give the tool tip (`tip_x..`) and the true normal force (`fn_true_n`), which the skin
 exerts on the tool along the surface's normal (bench.sim.contact_world: the skin lies flat, normal up).
 """
@@ -32,6 +33,8 @@ class Replay:
     forces_n: np.ndarray
     force_names: tuple[str, ...]  # what each force is, for the text: `push #0`, `Fn`
     arrow_m_per_n: float  # the arrows' scale (a contact task's forces are a tenth of a push's)
+    targets_m: np.ndarray  # (n, k, 3): a hand push's moving target in the world; nan for other forces
+    goals_m: np.ndarray  # (k, 3): a hand push's goal, p0 + target_m d0; nan for other forces
 
     @property
     def end_s(self) -> float:
@@ -71,6 +74,7 @@ def load_replay(run: Run, dof: int) -> Replay:
         forces = (normal * SURFACE_NORMAL_UP)[:, None, :]
         names: tuple[str, ...] = ("Fn",)
         scale = CONTACT_ARROW_M_PER_N
+        targets, goals = np.full_like(points, np.nan), np.full((1, 3), np.nan)
     else:
         n_pushes = len(run.pushes)
         points = np.zeros((len(t), n_pushes, 3))
@@ -80,6 +84,11 @@ def load_replay(run: Run, dof: int) -> Replay:
             forces[:, k] = _columns(trace, [f"f{k}x", f"f{k}y", f"f{k}z"], path)
         scale = PUSH_ARROW_M_PER_N
         names = tuple(f"push #{run.pushes[k].get('index', k)}" for k in range(n_pushes))
+        targets, goals = np.full_like(points, np.nan), np.full((n_pushes, 3), np.nan)
+        for k, push in enumerate(run.pushes):
+            if f"hand{k}_target_m" in trace and push.get("target_m") is not None:
+                along = _columns(trace, [f"hand{k}_target_m", f"hand{k}_disp_m"], path)
+                targets[:, k], goals[k] = hand_target_points(points[:, k], forces[:, k], *along.T, push["target_m"])
     # A run that ended early keeps its recorded samples; nan joint angles (never written) are not drawable.
     finite = np.all(np.isfinite(q), axis=1)
     if not finite.any():
@@ -94,4 +103,24 @@ def load_replay(run: Run, dof: int) -> Replay:
         np.nan_to_num(forces[:keep]),
         names,
         scale,
+        targets[:keep],
+        goals,
     )
+
+
+def hand_target_points(
+    points_m: np.ndarray, forces_n: np.ndarray, target_m: np.ndarray, disp_m: np.ndarray, goal_distance_m: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """A hand push's target (n, 3) and goal (3,) in the world, from its recorded samples: p0 + target_m d0 and p0 +
+    goal_distance_m d0. The hand's force acts along d0 and never pulls, so d0 is the direction of its first
+    nonzero force; p0 is the contact point recorded then, less its displacement along d0 (0 there in practice:
+    the push's first period pushes with the spring at the target's start, 0, so the arm has not moved yet).
+    All nan if the hand never pushed."""
+    magnitude = np.linalg.norm(forces_n, axis=1)
+    acting = np.flatnonzero((magnitude > 0) & np.all(np.isfinite(points_m), axis=1) & np.isfinite(disp_m))
+    if acting.size == 0:
+        return np.full_like(points_m, np.nan), np.full(3, np.nan)
+    first = acting[0]
+    direction = forces_n[first] / magnitude[first]
+    origin = points_m[first] - disp_m[first] * direction
+    return origin + np.asarray(target_m)[:, None] * direction, origin + goal_distance_m * direction
