@@ -9,10 +9,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bench.testing.benchmarking import ControlPeriodBench, EngineFloorBench, PlainStepBench
+from bench.testing.benchmarking import ControlPeriodBench, EngineFloorBench, PairedRounds, PlainStepBench
 
 # Warm-up: 200 rounds (1,000 periods, both push directions' first frames) before the timed ones; pytest-benchmark's
-# default warms up for as many rounds as it then times (a second of each benchmark's CI time spent untimed).
+# default warms up for as many rounds as it then times (a second of each benchmark's CI time spent untimed). The
+# paired benchmarks (PairedRounds) warm up themselves and set their rounds.
 pytestmark = pytest.mark.benchmark(group="control-period", warmup=True, warmup_iterations=200, min_rounds=200)
 
 
@@ -25,23 +26,25 @@ def test_plain_step_baseline(benchmark):
 @pytest.mark.parametrize("mode", ["push", "torque"])
 def test_engine_floor(benchmark, mode):
     """The floor: only the pybullet calls a period cannot avoid (velocity motors for push, torque commands)."""
-    with EngineFloorBench(mode) as bench:
-        benchmark(bench.period)
+    with EngineFloorBench(mode) as bench, PlainStepBench() as baseline:
+        PairedRounds(bench.period, baseline.period).run(benchmark)
 
 
 @pytest.mark.parametrize("controller", ["position", "admittance", "skin", "hybrid"])
 def test_control_period(benchmark, controller):
-    """One control period (10 ms simulated: physics, pushes, sensing, controller, recording)."""
-    with ControlPeriodBench(controller) as bench:
-        benchmark(bench.period)
+    """One control period (10 ms simulated: physics, pushes, sensing, controller, recording), each round paired
+    with a baseline round."""
+    with ControlPeriodBench(controller) as bench, PlainStepBench() as baseline:
+        PairedRounds(bench.period, baseline.period).run(benchmark)
 
 
 @pytest.mark.parametrize("controller", ["admittance", "hybrid"])
 def test_hand_period(benchmark, controller):
     """The same control period with hand pushes: the hand's force from the contact point's state every period
-    (a position and a torque mode controller; bound: at most 10% over its replay, test_hand_replay_period)."""
-    with ControlPeriodBench(controller, hand=True) as bench:
-        benchmark(bench.period)
+    (a position and a torque mode controller; bound: at most 10% over its replay, test_hand_replay_period), each
+    round paired with a round of the replay."""
+    with ControlPeriodBench(controller, hand=True) as bench, ControlPeriodBench(controller, replay=True) as replay:
+        PairedRounds(bench.period, replay.period).run(benchmark)
 
 
 @pytest.mark.parametrize("controller", ["admittance", "hybrid"])

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from bench.testing.benchmarking import PERIODS_PER_ROUND, EngineFloorBench, ratio_report
+from bench.testing.benchmarking import PERIODS_PER_ROUND, EngineFloorBench, PairedRounds, ratio_report
 
 
 def bench_json(medians_us: dict[str, float]) -> dict:
@@ -25,11 +25,11 @@ def test_the_report_gives_ratios_per_period_and_the_overhead_above_each_mode_s_f
         )
     )
     lines = dict(line.split(": ", 1) for line in text.splitlines())
-    assert lines["test_engine_floor[push]"] == "39.0 us a period, ratio 1.30x (the floor)"
+    assert lines["test_engine_floor[push]"] == "39.0 us a period, ratio 1.30x of medians (the floor)"
     assert lines["test_control_period[position]"] == (
-        "57.0 us a period, ratio 1.90x (bound 2) PASS; 18.0 us above the floor (0.60 baselines)"
+        "57.0 us a period, ratio 1.90x of medians (bound 2) PASS; 18.0 us above the floor (0.60 baselines)"
     )
-    assert lines["test_control_period[hybrid]"].startswith("150.0 us a period, ratio 5.00x (bound 4.5) FAIL")
+    assert lines["test_control_period[hybrid]"].startswith("150.0 us a period, ratio 5.00x of medians (bound 4.5) FAIL")
     assert lines["test_control_period[hybrid]"].endswith("105.0 us above the floor (3.50 baselines)")  # torque's floor
     assert ok is False
 
@@ -85,12 +85,12 @@ def test_a_hand_period_is_judged_against_its_replay_and_shown_against_the_script
     text, ok = ratio_report(bench_json(times))
     lines = dict(line.split(": ", 1) for line in text.splitlines())
     assert lines["test_hand_period[admittance]"] == (
-        "90.0 us a period, 1.07x its replay (bound 1.1) PASS; 1.12x the scripted push's period"
+        "90.0 us a period, 1.07x its replay, of medians (bound 1.1) PASS; 1.12x the scripted push's period"
     )
     assert lines["test_hand_replay_period[admittance]"].startswith("84.0 us a period (the hand episode replayed")
     assert ok is False  # the control period's own bound (2.67x) fails
     text, _ = ratio_report(bench_json({**times, "test_hand_period[admittance]": 93.0 * per}))
-    assert "1.11x its replay (bound 1.1) FAIL" in text
+    assert "1.11x its replay, of medians (bound 1.1) FAIL" in text
     times.pop("test_control_period[admittance]")
     assert ratio_report(bench_json(times))[1] is True
 
@@ -109,3 +109,81 @@ def test_results_without_a_baseline_still_judge_what_needs_none():
     assert ok is True
     results["benchmarks"][-1]["extra_info"]["worst_ms_per_run"] = 1.2
     assert ratio_report(results)[1] is False
+
+
+def _paired(name: str, median_us: float, ratio: float, reference_us: float) -> dict:
+    per = PERIODS_PER_ROUND
+    info = {"paired_ratio": ratio, "paired_reference_median_s": reference_us * per * 1e-6, "paired_rounds": 1000}
+    return {"name": name, "stats": {"median": median_us * per * 1e-6}, "extra_info": info}
+
+
+def test_paired_ratios_are_judged_in_place_of_the_medians_ratio():
+    """A period timed in pairs with baseline rounds is judged by its pairs' ratio (here the machine ran at half
+    speed during the period's benchmark: its median alone says 3.8x), and its overhead above the floor is the
+    difference of the two paired ratios, in its own pairs' baseline."""
+    results = bench_json({"test_plain_step_baseline": 30.0 * PERIODS_PER_ROUND})
+    results["benchmarks"] += [
+        _paired("test_engine_floor[push]", 72.0, 1.2, 60.0),
+        _paired("test_control_period[position]", 114.0, 1.9, 60.0),
+        _paired("test_hand_period[admittance]", 90.0, 1.12, 80.4),
+    ]
+    results["benchmarks"] += bench_json({"test_hand_replay_period[admittance]": 84.0})["benchmarks"]
+    text, ok = ratio_report(results)
+    lines = dict(line.split(": ", 1) for line in text.splitlines())
+    assert lines["test_engine_floor[push]"] == "72.0 us a period, ratio 1.20x paired (the floor)"
+    assert lines["test_control_period[position]"] == (
+        "114.0 us a period, ratio 1.90x paired (bound 2) PASS; 42.0 us above the floor (0.70 baselines)"
+    )
+    assert lines["test_hand_period[admittance]"].startswith(
+        "90.0 us a period, 1.12x its replay, paired (bound 1.1) FAIL"
+    )
+    assert ok is False
+    results["benchmarks"][3]["extra_info"]["paired_ratio"] = 1.08
+    assert ratio_report(results)[1] is True
+    alone = {"benchmarks": results["benchmarks"][1:3]}  # no baseline benchmark: the pairs still give ratios
+    assert "ratio 1.90x paired (bound 2) PASS" in ratio_report(alone)[0]
+
+
+class _Benchmark:
+    """pytest-benchmark's pedantic as it calls: setup, then the timed target, each round."""
+
+    def __init__(self):
+        self.extra_info: dict = {}
+
+    def pedantic(self, target, setup, rounds, iterations):
+        assert iterations == 1
+        for _ in range(rounds):
+            setup()
+            target()
+
+
+def test_paired_rounds_time_each_round_right_after_a_reference_round():
+    """Each own round follows a reference round, and the ratio is the median over pairs, so a machine whose speed
+    changes between pairs (here: every other pair at half speed) still gives the ratio of the work (2x)."""
+    clock, calls = [0.0], []
+    slow = [False]
+
+    def work(name: str, units: float):
+        def round_() -> None:
+            calls.append(name)
+            if name == "reference":
+                slow[0] = not slow[0]  # the machine's speed for this pair
+            clock[0] += units * (2.0 if slow[0] else 1.0)
+
+        return round_
+
+    import bench.testing.benchmarking as benchmarking
+
+    paired = PairedRounds(work("own", 2.0), work("reference", 1.0), rounds=9)
+    real = benchmarking.time.perf_counter
+    benchmarking.time.perf_counter = lambda: clock[0]
+    try:
+        benchmark = _Benchmark()
+        paired.run(benchmark)
+    finally:
+        benchmarking.time.perf_counter = real
+    timed = calls[2 * benchmarking.PAIRED_WARMUP_ROUNDS :]
+    assert timed == ["reference", "own"] * 9
+    assert paired.own_s[:2] == [4.0, 2.0] and paired.reference_s[:2] == [2.0, 1.0]
+    assert benchmark.extra_info["paired_ratio"] == 2.0 and benchmark.extra_info["paired_rounds"] == 9
+    assert benchmark.extra_info["paired_reference_median_s"] == 2.0  # 5 slow pairs of 9

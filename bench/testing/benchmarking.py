@@ -6,14 +6,20 @@ against the bound, and its overhead above the floor (the pybullet calls a period
 either way: shared machines are noisy, CI is not failed on it.
 
 Every period benchmark runs PERIODS_PER_ROUND periods per round (skin frames arrive in 2 of every 5 periods:
-40 Hz against 100 Hz), and the report gives times per period.
+40 Hz against 100 Hz), and the report gives times per period. The periods and the floors are also timed in pairs
+(`PairedRounds`): each round right after a round of the baseline's (or, for a hand period, of its replay's), and
+the report's ratio is the median of the pairs' ratios. A shared machine's speed changes within a minute (seen
+here: the baseline at 52 and at 115 us a period in one run); two benchmarks timed a minute apart then disagree by
+tens of percent, and a pair does not.
 """
 
 from __future__ import annotations
 
 import gc
 import json
+import statistics
 import sys
+import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import NamedTuple
@@ -147,6 +153,49 @@ class EngineFloorBench:
         self.world.close()
 
 
+PAIRED_ROUNDS = 1000  # timed pairs per benchmark (with the default bench, 0.3-0.8 s of rounds each)
+PAIRED_WARMUP_ROUNDS = 200  # pairs run untimed first (1,000 periods: both push directions' first frames)
+
+
+class PairedRounds:
+    """A benchmark's rounds each timed right after a round of a reference (the baseline, or a hand period's
+    replay), so that both see the machine as it is then: `ratio` is the median over pairs of own / reference.
+    `run(benchmark)` hands the rounds to pytest-benchmark (its statistics are the own rounds') and records the
+    pairs in its extra_info."""
+
+    def __init__(self, own: Callable[[], None], reference: Callable[[], None], rounds: int = PAIRED_ROUNDS):
+        self.own, self.reference, self.rounds = own, reference, rounds
+        self.own_s: list[float] = []
+        self.reference_s: list[float] = []
+
+    def _reference_round(self) -> None:  # pytest-benchmark's setup: called before each timed round, not timed
+        start = time.perf_counter()
+        self.reference()
+        self.reference_s.append(time.perf_counter() - start)
+
+    def _own_round(self) -> None:
+        start = time.perf_counter()
+        self.own()
+        self.own_s.append(time.perf_counter() - start)
+
+    @property
+    def ratio(self) -> float:
+        return statistics.median(own / ref for own, ref in zip(self.own_s, self.reference_s, strict=True))
+
+    def run(self, benchmark) -> None:
+        for _ in range(PAIRED_WARMUP_ROUNDS):
+            self.reference()
+            self.own()
+        benchmark.pedantic(self._own_round, setup=self._reference_round, rounds=self.rounds, iterations=1)
+        benchmark.extra_info.update(
+            {
+                "paired_ratio": self.ratio,
+                "paired_reference_median_s": statistics.median(self.reference_s),
+                "paired_rounds": len(self.own_s),
+            }
+        )
+
+
 class _Run(NamedTuple):
     """One benchmark JSON's medians (s per round) and extra_info by name, and its baseline's median."""
 
@@ -156,6 +205,14 @@ class _Run(NamedTuple):
 
     def per_period_us(self, median: float) -> float:
         return median / PERIODS_PER_ROUND * 1e6
+
+    def ratio(self, name: str, median: float, reference: float | None) -> tuple[float, str]:
+        """name's ratio to its reference and how it was taken: the median of its rounds paired with the
+        reference's (PairedRounds), else its median over the reference benchmark's median."""
+        paired = self.info.get(name, {}).get("paired_ratio")
+        if paired is not None:
+            return paired, "paired"
+        return median / reference, "of medians"
 
 
 # A judge: (benchmark name, its median, the run) -> (its report line, PASS True / FAIL False / None: no bound),
@@ -202,10 +259,10 @@ def _hand_period(name: str, median: float, run: _Run):
     replayed = run.medians.get(name.replace(HAND_PERIOD_TEST, HAND_REPLAY_TEST, 1))
     if not name.startswith(HAND_PERIOD_TEST) or replayed is None:
         return None
-    ratio = median / replayed
+    ratio, how = run.ratio(name, median, replayed)
     ok = ratio <= HAND_BOUND
-    line = f"{name}: {run.per_period_us(median):.1f} us a period, {ratio:.2f}x its replay (bound {HAND_BOUND:g})"
-    line += f" {_verdict(ok)}"
+    line = f"{name}: {run.per_period_us(median):.1f} us a period, {ratio:.2f}x its replay, {how}"
+    line += f" (bound {HAND_BOUND:g}) {_verdict(ok)}"
     scripted = run.medians.get(name.replace(HAND_PERIOD_TEST, PERIOD_TEST, 1))
     if scripted is not None:  # other physics: the arm moves otherwise under scripted pushes
         line += f"; {median / scripted:.2f}x the scripted push's period"
@@ -214,7 +271,8 @@ def _hand_period(name: str, median: float, run: _Run):
 
 def _without_baseline(name: str, median: float, run: _Run):
     """A period when the results hold no baseline (e.g. one benchmark file run alone): its time, no ratio."""
-    if run.base is not None or not name.startswith((FLOOR_TEST, PERIOD_TEST)):
+    paired = "paired_ratio" in run.info.get(name, {})
+    if run.base is not None or paired or not name.startswith((FLOOR_TEST, PERIOD_TEST)):
         return None
     return _period_only(name, median, run, "no baseline in these results: no ratio")
 
@@ -222,7 +280,8 @@ def _without_baseline(name: str, median: float, run: _Run):
 def _floor(name: str, median: float, run: _Run):
     if not name.startswith(FLOOR_TEST):
         return None
-    return f"{name}: {run.per_period_us(median):.1f} us a period, ratio {median / run.base:.2f}x (the floor)", None
+    ratio, how = run.ratio(name, median, run.base)
+    return f"{name}: {run.per_period_us(median):.1f} us a period, ratio {ratio:.2f}x {how} (the floor)", None
 
 
 def _absolute(name: str, median: float, run: _Run):
@@ -239,15 +298,22 @@ def _control_period(name: str, median: float, run: _Run):
         return None
     controller = name.split("[", 1)[1].rstrip("]") if "[" in name else name
     bound = BOUNDS.get(controller)
-    ratio = median / run.base
+    ratio, how = run.ratio(name, median, run.base)
     ok = None if bound is None else ratio <= bound
     bound_text = "" if bound is None else f" (bound {bound:g})"
     verdict = "" if ok is None else _verdict(ok)
-    line = f"{name}: {run.per_period_us(median):.1f} us a period, ratio {ratio:.2f}x{bound_text} {verdict}".rstrip()
-    floor = run.medians.get(f"{FLOOR_TEST}[{FLOOR_OF.get(controller, '')}]")
+    line = f"{name}: {run.per_period_us(median):.1f} us a period, ratio {ratio:.2f}x {how}{bound_text} {verdict}"
+    line = line.rstrip()
+    floor_name = f"{FLOOR_TEST}[{FLOOR_OF.get(controller, '')}]"
+    floor = run.medians.get(floor_name)
     if floor is not None:
-        above = median - floor
-        line += f"; {run.per_period_us(above):.1f} us above the floor ({above / run.base:.2f} baselines)"
+        floor_ratio, floor_how = run.ratio(floor_name, floor, run.base)
+        if how == floor_how == "paired":  # the ratios' difference, in this benchmark's baseline rounds
+            above = ratio - floor_ratio
+            above_us = above * run.per_period_us(run.info[name]["paired_reference_median_s"])
+        else:
+            above, above_us = (median - floor) / run.base, run.per_period_us(median - floor)
+        line += f"; {above_us:.1f} us above the floor ({above:.2f} baselines)"
     return line, ok
 
 
