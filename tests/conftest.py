@@ -13,6 +13,19 @@ matplotlib.use("Agg")
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
+
+
+def exit_code(argv: list[str]) -> int:
+    """What `touchbench ARGV` exits with, in this process (main's code, or the SystemExit a bad input raises): the
+    verdicts of a command without a process's start-up (one test per command keeps a real process's exit code)."""
+    from bench.cli import main
+
+    try:
+        return main(argv)
+    except SystemExit as exc:
+        return exc.code
+
+
 SUITE_SEEDS = (0, 1)  # the pinned baseline's (scripts/regenerate_baseline.py)
 
 

@@ -16,7 +16,7 @@ from bench.cli import main
 from bench.results.schema import CONTACT_METRIC_KEYS, PUSH_METRIC_KEYS, SCHEMA_VERSION
 from bench.sim.trace import contact_trace_columns
 from bench.sim.trace import push_trace_columns as trace_columns
-from tests.conftest import ROOT, SCENARIOS, SUITE_SEEDS
+from tests.conftest import ROOT, SCENARIOS, SUITE_SEEDS, exit_code
 
 REQUIRED_COLUMNS = ("t fx fy fz px py pz q1 q2 q1_ref q2_ref tau1_true tau2_true tau1_est tau2_est").split()
 RUN_KEYS = {
@@ -120,14 +120,6 @@ def test_invalid_input_exits_2_and_runs_nothing(write_scenario, tmp_path, capsys
     assert exit_code(["frobnicate"]) == 2
 
 
-def exit_code(argv: list[str]) -> int:
-    """What `touchbench ARGV` exits with, in this process (main's code, or the SystemExit a bad input raises)."""
-    try:
-        return main(argv)
-    except SystemExit as exc:
-        return exc.code
-
-
 def test_list_and_schema(capsys):
     assert main(["list"]) == 0
     listed = capsys.readouterr().out
@@ -171,8 +163,10 @@ def _comparable(summary: dict) -> dict:
 
 
 def test_two_runs_are_identical(tmp_path):
+    """Two runs in one process, every controller on two scenarios at an overriding seed (the pinned suite's test
+    holds a fresh run of the whole suite to the pinned records: the long scenarios' determinism is checked there)."""
     args = [
-        str(SCENARIOS / "pugach2016" / "fig5.yaml"),
+        str(SCENARIOS / "directions" / "dir_tip_down-right.yaml"),
         str(SCENARIOS / "directions" / "dir_mid_up-left.yaml"),
         "--seed",
         "3",
@@ -214,15 +208,16 @@ def test_a_bench_bug_is_recorded_as_crashed(write_scenario, monkeypatch):
 
 
 def test_determinism_across_processes_and_hash_seeds(tmp_path):
-    """Two separate processes with different PYTHONHASHSEED give byte-identical traces."""
+    """Two separate processes with different PYTHONHASHSEED give byte-identical traces (a 5 s scenario with every
+    controller, the skin's included)."""
     import os
 
-    outs = []
+    outs, scenario = [], str(SCENARIOS / "directions" / "dir_tip_up.yaml")
     for hash_seed in ("1", "2"):
         out = tmp_path / f"run{hash_seed}"
         env = {**os.environ, "PYTHONHASHSEED": hash_seed}
         proc = subprocess.run(
-            [sys.executable, "-m", "bench", "run", str(SCENARIOS / "skin" / "near_joint.yaml"), "--out", str(out)],
+            [sys.executable, "-m", "bench", "run", scenario, "--out", str(out)],
             cwd=ROOT,
             capture_output=True,
             text=True,

@@ -20,7 +20,7 @@ from bench.scoring.push import PushWindow, push_metrics
 from bench.sim.trace import Trace
 from bench.spec.hand import HAND_DAMPING_NS_M, HAND_STIFFNESS_N_M, hand_force_n, minimum_jerk
 from bench.testing.hand_replay import record_hand_episode, replay_task
-from tests.conftest import SCENARIOS
+from tests.conftest import SCENARIOS, exit_code
 from tests.test_kinematics import read_part_way
 from tests.test_scenario_validation import PROBLEM, all_problems
 
@@ -127,15 +127,10 @@ def test_bad_hand_pushes_name_file_line_and_field(write_scenario, label, text, l
     assert message in matching[0][1], found
 
 
-def test_a_bad_hand_push_exits_2_from_the_cli(write_scenario, tmp_path):
+def test_a_bad_hand_push_exits_2_from_the_cli(write_scenario, tmp_path, capsys):
     path = write_scenario(HAND_GOOD.replace("    target_m: 0.1\n", ""))
-    done = subprocess.run(
-        [sys.executable, "-m", "bench", "run", str(path), "--out", str(tmp_path / "out"), "--serial"],
-        capture_output=True,
-        text=True,
-    )
-    assert done.returncode == 2, done.stderr
-    lines = [line for line in done.stderr.splitlines() if PROBLEM.match(line)]
+    assert exit_code(["run", str(path), "--out", str(tmp_path / "out"), "--serial"]) == 2  # main(), in this process
+    lines = [line for line in capsys.readouterr().err.splitlines() if PROBLEM.match(line)]
     assert lines and "pushes[0].target_m: a hand push needs target_m" in lines[0]
     assert not (tmp_path / "out" / "summary.json").exists()
 

@@ -13,6 +13,7 @@ import pytest
 from bench import controllers
 from bench.results.schema import label_filename
 from bench.spec.labels import LabelError, choices, label_problems, parse_label, split_controller_list
+from tests.conftest import exit_code
 
 ROOT = Path(__file__).resolve().parents[1]
 FOUR = "admittance,admittance[estimate=raw],skin,skin[combine=true]"
@@ -62,15 +63,16 @@ def test_bad_labels_name_the_label_and_the_field(label, names):
         assert name in " ".join(problems)
 
 
-def test_bad_labels_exit_2_naming_the_label(tmp_path):
+def test_bad_labels_exit_2_naming_the_label(tmp_path, capsys):
+    """In this process (the process's own exit code 2 is tests/test_cli.py's invalid-input test's)."""
+    scenario = str(ROOT / "scenarios" / "directions" / "dir_mid_left.yaml")
     for arg, needle in (
         ("skin,skin[combin=true]", "combin"),
         ("skin[combine=true],skin[combine= true]", "one file name"),
         ("hybrid[model_error=heavy]", "model_error"),
     ):
-        proc = touchbench("run", "scenarios/directions/dir_mid_left.yaml", "--controllers", arg, "--out", str(tmp_path))
-        assert proc.returncode == 2, proc.stderr
-        assert needle in proc.stderr
+        assert exit_code(["run", scenario, "--controllers", arg, "--out", str(tmp_path)]) == 2
+        assert needle in capsys.readouterr().err
         assert not (tmp_path / "summary.json").exists()
 
 
