@@ -163,10 +163,8 @@ def _comparable(summary: dict) -> dict:
 
 
 def test_two_runs_are_identical(tmp_path):
-    """Two runs in one process, every controller on two scenarios at an overriding seed (the pinned suite's test
-    holds a fresh run of the whole suite to the pinned records: the long scenarios' determinism is checked there)."""
     args = [
-        str(SCENARIOS / "directions" / "dir_tip_down-right.yaml"),
+        str(SCENARIOS / "pugach2016" / "fig5.yaml"),
         str(SCENARIOS / "directions" / "dir_mid_up-left.yaml"),
         "--seed",
         "3",
@@ -208,16 +206,15 @@ def test_a_bench_bug_is_recorded_as_crashed(write_scenario, monkeypatch):
 
 
 def test_determinism_across_processes_and_hash_seeds(tmp_path):
-    """Two separate processes with different PYTHONHASHSEED give byte-identical traces (a 5 s scenario with every
-    controller, the skin's included)."""
+    """Two separate processes with different PYTHONHASHSEED give byte-identical traces."""
     import os
 
-    outs, scenario = [], str(SCENARIOS / "directions" / "dir_tip_up.yaml")
+    outs = []
     for hash_seed in ("1", "2"):
         out = tmp_path / f"run{hash_seed}"
         env = {**os.environ, "PYTHONHASHSEED": hash_seed}
         proc = subprocess.run(
-            [sys.executable, "-m", "bench", "run", scenario, "--out", str(out)],
+            [sys.executable, "-m", "bench", "run", str(SCENARIOS / "skin" / "near_joint.yaml"), "--out", str(out)],
             cwd=ROOT,
             capture_output=True,
             text=True,
