@@ -132,7 +132,8 @@ def test_paired_ratios_are_judged_in_place_of_the_medians_ratio():
     lines = dict(line.split(": ", 1) for line in text.splitlines())
     assert lines["test_engine_floor[push]"] == "72.0 us a period, ratio 1.20x paired (the floor)"
     assert lines["test_control_period[position]"] == (
-        "114.0 us a period, ratio 1.90x paired (bound 2) PASS; 42.0 us above the floor (0.70 baselines)"
+        "114.0 us a period against 60.0 us of baseline, ratio 1.90x paired (bound 2) PASS; 42.0 us above the floor"
+        " (0.70 baselines)"
     )
     assert lines["test_hand_period[admittance]"].startswith(
         "90.0 us a period, 1.12x its replay, paired (bound 1.1) FAIL"
@@ -141,7 +142,12 @@ def test_paired_ratios_are_judged_in_place_of_the_medians_ratio():
     results["benchmarks"][3]["extra_info"]["paired_ratio"] = 1.08
     assert ratio_report(results)[1] is True
     alone = {"benchmarks": results["benchmarks"][1:3]}  # no baseline benchmark: the pairs still give ratios
-    assert "ratio 1.90x paired (bound 2) PASS" in ratio_report(alone)[0]
+    assert "ratio 1.90x paired (bound 2) PASS; 42.0 us above the floor" in ratio_report(alone)[0]
+    alone["benchmarks"][0] = bench_json({"test_engine_floor[push]": 72.0})["benchmarks"][0]  # a floor without pairs
+    lines = ratio_report(alone)[0].splitlines()
+    assert "test_control_period[position]: 114.0 us a period against 60.0 us of baseline, ratio 1.90x paired" in [
+        line.split(" (bound")[0] for line in lines
+    ]
 
 
 class _Benchmark:

@@ -206,12 +206,14 @@ class _Run(NamedTuple):
     def per_period_us(self, median: float) -> float:
         return median / PERIODS_PER_ROUND * 1e6
 
+    def paired(self, name: str) -> bool:
+        return "paired_ratio" in self.info.get(name, {})
+
     def ratio(self, name: str, median: float, reference: float | None) -> tuple[float, str]:
         """name's ratio to its reference and how it was taken: the median of its rounds paired with the
         reference's (PairedRounds), else its median over the reference benchmark's median."""
-        paired = self.info.get(name, {}).get("paired_ratio")
-        if paired is not None:
-            return paired, "paired"
+        if self.paired(name):
+            return self.info[name]["paired_ratio"], "paired"
         return median / reference, "of medians"
 
 
@@ -257,7 +259,7 @@ def _hand_replay(name: str, median: float, run: _Run):
 def _hand_period(name: str, median: float, run: _Run):
     """A hand period over its replay (the hand's own cost), and over the scripted period for reference."""
     replayed = run.medians.get(name.replace(HAND_PERIOD_TEST, HAND_REPLAY_TEST, 1))
-    if not name.startswith(HAND_PERIOD_TEST) or replayed is None:
+    if not name.startswith(HAND_PERIOD_TEST) or (replayed is None and not run.paired(name)):
         return None
     ratio, how = run.ratio(name, median, replayed)
     ok = ratio <= HAND_BOUND
@@ -271,8 +273,7 @@ def _hand_period(name: str, median: float, run: _Run):
 
 def _without_baseline(name: str, median: float, run: _Run):
     """A period when the results hold no baseline (e.g. one benchmark file run alone): its time, no ratio."""
-    paired = "paired_ratio" in run.info.get(name, {})
-    if run.base is not None or paired or not name.startswith((FLOOR_TEST, PERIOD_TEST)):
+    if run.base is not None or run.paired(name) or not name.startswith((FLOOR_TEST, PERIOD_TEST)):
         return None
     return _period_only(name, median, run, "no baseline in these results: no ratio")
 
@@ -302,19 +303,20 @@ def _control_period(name: str, median: float, run: _Run):
     ok = None if bound is None else ratio <= bound
     bound_text = "" if bound is None else f" (bound {bound:g})"
     verdict = "" if ok is None else _verdict(ok)
-    line = f"{name}: {run.per_period_us(median):.1f} us a period, ratio {ratio:.2f}x {how}{bound_text} {verdict}"
-    line = line.rstrip()
+    own = f"{run.per_period_us(median):.1f} us a period"
+    if run.paired(name):  # the rounds' own baseline: the machine's speed while they ran
+        own += f" against {run.per_period_us(run.info[name]['paired_reference_median_s']):.1f} us of baseline"
+    line = f"{name}: {own}, ratio {ratio:.2f}x {how}{bound_text} {verdict}".rstrip()
     floor_name = f"{FLOOR_TEST}[{FLOOR_OF.get(controller, '')}]"
     floor = run.medians.get(floor_name)
-    if floor is not None:
-        floor_ratio, floor_how = run.ratio(floor_name, floor, run.base)
-        if how == floor_how == "paired":  # the ratios' difference, in this benchmark's baseline rounds
-            above = ratio - floor_ratio
-            above_us = above * run.per_period_us(run.info[name]["paired_reference_median_s"])
-        else:
-            above, above_us = (median - floor) / run.base, run.per_period_us(median - floor)
-        line += f"; {above_us:.1f} us above the floor ({above:.2f} baselines)"
-    return line, ok
+    if floor is not None and run.paired(name) and run.paired(floor_name):  # in this benchmark's baseline rounds
+        above = ratio - run.info[floor_name]["paired_ratio"]
+        above_us = above * run.per_period_us(run.info[name]["paired_reference_median_s"])
+    elif floor is not None and run.base is not None:
+        above, above_us = (median - floor) / run.base, run.per_period_us(median - floor)
+    else:
+        return line, ok
+    return f"{line}; {above_us:.1f} us above the floor ({above:.2f} baselines)", ok
 
 
 def _other(name: str, median: float, run: _Run):
