@@ -41,8 +41,8 @@ def test_control_period(benchmark, controller):
 @pytest.mark.parametrize("controller", ["admittance", "hybrid"])
 def test_hand_period(benchmark, controller):
     """The same control period with hand pushes: the hand's force from the contact point's state every period
-    (a position and a torque mode controller; bound: at most 10% over its replay, test_hand_replay_period), each
-    round paired with a round of the replay."""
+    (a position and a torque mode controller), each round paired with a round of its replay (the same hand episode
+    replayed, no hand computed; bound: at most 10% over it). test_hand_replay_period times the replay alone."""
     with ControlPeriodBench(controller, hand=True) as bench, ControlPeriodBench(controller, replay=True) as replay:
         PairedRounds(bench.period, replay.period).run(benchmark)
 

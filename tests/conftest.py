@@ -17,7 +17,8 @@ SCENARIOS = ROOT / "scenarios"
 
 def exit_code(argv: list[str]) -> int:
     """What `touchbench ARGV` exits with, in this process (main's code, or the SystemExit a bad input raises): the
-    verdicts of a command without a process's start-up (one test per command keeps a real process's exit code)."""
+    verdicts of a command without a process's start-up (tests/test_cli.py's invalid-input test keeps one real
+    process's exit code)."""
     from bench.cli import main
 
     try:

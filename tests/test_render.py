@@ -15,10 +15,12 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from bench import controllers
 from bench.cli import main
+from bench.episode.loop import Episode
 from bench.execution.jobs import make_jobs
 from bench.execution.local import SerialExecutor
-from bench.execution.suite import load_scenarios, run_suite
+from bench.execution.suite import load_scenario, load_scenarios, run_suite
 from bench.render import RenderError, select_runs
 from bench.render.animation import Animation, frame_times
 from bench.render.overlay import MARKER_PX, arrow_pixels, draw_overlay, force_colour
@@ -217,23 +219,28 @@ def hand_results(tmp_path_factory) -> Path:
 
 
 def test_a_hand_run_s_target_and_goal_are_drawn_where_they_are_in_the_world(hand_results):
-    """The replay's target and goal agree with the trace's displacement along d0 from p0, and the overlay draws
-    the ring and the cross at their projections (the drawing changes nothing farther away)."""
+    """The replay's goal and target are the episode's own p0 + distance d0 (the same run, simulated again here for
+    its HandPush), the recorded contact points' displacement along d0 from that p0 is the trace's, and the overlay
+    draws the ring and the cross at their projections (the drawing changes nothing farther away)."""
     (run,) = load_results([hand_results]).runs
     replay = load_replay(run, 2)
     trace, _ = load_trace(run)
+    scenario = load_scenario(hand_results.parent / "hand_up.yaml")
+    episode = Episode(scenario, controllers.make("admittance", scenario.robot, None, scenario.sensor_profiles), seed=0)
+    while not episode.done:
+        episode.step()
+    origin, direction = np.array(episode.task.hands[0].origin_m), np.array(episode.task.hands[0].direction)
+    episode.close()
     goal, targets = replay.goals_m[0], replay.targets_m[:, 0]
     hand = np.isfinite(trace["hand0_target_m"])
     assert hand.sum() > 100 and np.all(np.isfinite(targets[hand])) and np.all(np.isnan(targets[~hand]))
+    # to 1e-6 m (a pixel is ~3 mm here): the recorded points have 10 digits and come from PyBullet's
+    # single-precision frames, the hand's displacement from the chain's kinematics
+    np.testing.assert_allclose(goal, origin + 0.08 * direction, atol=1e-6)
+    np.testing.assert_allclose(targets[hand], origin + trace["hand0_target_m"][hand, None] * direction, atol=1e-6)
     acting = hand & (np.linalg.norm(replay.forces_n[:, 0], axis=1) > 0)
-    direction = replay.forces_n[acting][0, 0] / np.linalg.norm(replay.forces_n[acting][0, 0])
-    origin = goal - 0.08 * direction
-    np.testing.assert_allclose(np.linalg.norm(goal - origin), 0.08)
-    along = (replay.points_m[acting, 0] - origin) @ direction  # the recorded contact point, along d0 from p0
-    # to 1e-7 m (a pixel is ~3 mm here): the hand's displacement and the recorded point come from two kinematics,
-    # the chain's and PyBullet's single-precision frames (tests/test_hand.py allows 2e-8 at the tip after 1 s)
-    np.testing.assert_allclose(along, trace["hand0_disp_m"][acting], atol=1e-7)
-    np.testing.assert_allclose((targets[hand] - origin) @ direction, trace["hand0_target_m"][hand], atol=1e-12)
+    along = (replay.points_m[acting, 0] - origin) @ direction
+    np.testing.assert_allclose(along, trace["hand0_disp_m"][acting], atol=1e-6)
     i = int(np.flatnonzero(hand)[0])  # the target at p0, 8 cm from the goal
     with Scene(load_robot("jaco2dof"), 320, 240) as scene:
         image, camera = scene.render(replay.q_rad[i]), scene.camera
@@ -245,7 +252,7 @@ def test_a_hand_run_s_target_and_goal_are_drawn_where_they_are_in_the_world(hand
     assert np.hypot(*(centres[0] - centres[1])) > 2 * MARKER_PX  # two markers, not one
     nearest = np.min(np.linalg.norm(changed[:, None, :] - centres[None], axis=2), axis=1)
     assert len(changed) > 20 and nearest.max() <= MARKER_PX * np.sqrt(2) + 2
-    assert np.all(np.any(marked[changed[:, 1], changed[:, 0]] == np.array(force_colour(0)), axis=1))
+    assert np.all(marked[changed[:, 1], changed[:, 0]] == np.array(force_colour(0)))  # every channel
     for centre in centres:  # each marker drew near its centre
         assert np.min(np.linalg.norm(changed - centre, axis=1)) <= MARKER_PX
 

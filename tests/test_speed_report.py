@@ -85,7 +85,7 @@ def test_a_hand_period_is_judged_against_its_replay_and_shown_against_the_script
     text, ok = ratio_report(bench_json(times))
     lines = dict(line.split(": ", 1) for line in text.splitlines())
     assert lines["test_hand_period[admittance]"] == (
-        "90.0 us a period, 1.07x its replay, of medians (bound 1.1) PASS; 1.12x the scripted push's period"
+        "90.0 us a period, 1.07x its replay, of medians (bound 1.1) PASS; 1.12x the scripted push's period, of medians"
     )
     assert lines["test_hand_replay_period[admittance]"].startswith("84.0 us a period (the hand episode replayed")
     assert ok is False  # the control period's own bound (2.67x) fails
@@ -127,7 +127,7 @@ def test_paired_ratios_are_judged_in_place_of_the_medians_ratio():
         _paired("test_control_period[position]", 114.0, 1.9, 60.0),
         _paired("test_hand_period[admittance]", 90.0, 1.12, 80.4),
     ]
-    results["benchmarks"] += bench_json({"test_hand_replay_period[admittance]": 84.0})["benchmarks"]
+    results["benchmarks"] += bench_json({"test_hand_replay_period[admittance]": 84.0 * PERIODS_PER_ROUND})["benchmarks"]
     text, ok = ratio_report(results)
     lines = dict(line.split(": ", 1) for line in text.splitlines())
     assert lines["test_engine_floor[push]"] == "72.0 us a period, ratio 1.20x paired (the floor)"
@@ -143,11 +143,12 @@ def test_paired_ratios_are_judged_in_place_of_the_medians_ratio():
     assert ratio_report(results)[1] is True
     alone = {"benchmarks": results["benchmarks"][1:3]}  # no baseline benchmark: the pairs still give ratios
     assert "ratio 1.90x paired (bound 2) PASS; 42.0 us above the floor" in ratio_report(alone)[0]
-    alone["benchmarks"][0] = bench_json({"test_engine_floor[push]": 72.0})["benchmarks"][0]  # a floor without pairs
-    lines = ratio_report(alone)[0].splitlines()
-    assert "test_control_period[position]: 114.0 us a period against 60.0 us of baseline, ratio 1.90x paired" in [
-        line.split(" (bound")[0] for line in lines
-    ]
+    floor = bench_json({"test_engine_floor[push]": 72.0 * PERIODS_PER_ROUND})["benchmarks"][0]  # without pairs
+    alone["benchmarks"][0] = floor
+    lines = dict(line.split(": ", 1) for line in ratio_report(alone)[0].splitlines())
+    assert lines["test_control_period[position]"] == (  # no overhead from two ratios taken otherwise
+        "114.0 us a period against 60.0 us of baseline, ratio 1.90x paired (bound 2) PASS"
+    )
 
 
 class _Benchmark:
@@ -163,33 +164,31 @@ class _Benchmark:
             target()
 
 
-def test_paired_rounds_time_each_round_right_after_a_reference_round():
-    """Each own round follows a reference round, and the ratio is the median over pairs, so a machine whose speed
-    changes between pairs (here: every other pair at half speed) still gives the ratio of the work (2x)."""
-    clock, calls = [0.0], []
-    slow = [False]
-
-    def work(name: str, units: float):
-        def round_() -> None:
-            calls.append(name)
-            if name == "reference":
-                slow[0] = not slow[0]  # the machine's speed for this pair
-            clock[0] += units * (2.0 if slow[0] else 1.0)
-
-        return round_
-
+def test_paired_rounds_time_each_round_right_after_a_reference_round(monkeypatch):
+    """Each own round follows a reference round, and the ratio is the median over pairs. The machine here runs
+    pairs at 3x and 1x the time in turn, and one own round in four does 9 units of work instead of 2 (against the
+    reference's 1): the pairs say 2x, as the work does; the two sides' medians would say 3x (6 against 2)."""
     import bench.testing.benchmarking as benchmarking
 
-    paired = PairedRounds(work("own", 2.0), work("reference", 1.0), rounds=9)
-    real = benchmarking.time.perf_counter
-    benchmarking.time.perf_counter = lambda: clock[0]
-    try:
-        benchmark = _Benchmark()
-        paired.run(benchmark)
-    finally:
-        benchmarking.time.perf_counter = real
-    timed = calls[2 * benchmarking.PAIRED_WARMUP_ROUNDS :]
-    assert timed == ["reference", "own"] * 9
-    assert paired.own_s[:2] == [4.0, 2.0] and paired.reference_s[:2] == [2.0, 1.0]
-    assert benchmark.extra_info["paired_ratio"] == 2.0 and benchmark.extra_info["paired_rounds"] == 9
-    assert benchmark.extra_info["paired_reference_median_s"] == 2.0  # 5 slow pairs of 9
+    clock, calls, pair = [0.0], [], [0]
+    speeds = (1.0, 3.0)
+    own_units = (9.0, 2.0, 2.0, 2.0)  # by pair number mod 4: a slow own round in every fourth (fast) pair
+
+    def reference() -> None:
+        calls.append("reference")
+        pair[0] += 1
+        clock[0] += 1.0 * speeds[pair[0] % 2]
+
+    def own() -> None:
+        calls.append("own")
+        clock[0] += own_units[pair[0] % 4] * speeds[pair[0] % 2]
+
+    monkeypatch.setattr(benchmarking.time, "perf_counter", lambda: clock[0])
+    paired = PairedRounds(own, reference, rounds=8)
+    benchmark = _Benchmark()
+    paired.run(benchmark)
+    assert calls[2 * benchmarking.PAIRED_WARMUP_ROUNDS :] == ["reference", "own"] * 8
+    ratios = [o / r for o, r in zip(paired.own_s, paired.reference_s, strict=True)]
+    assert sorted(ratios) == [2.0] * 6 + [9.0] * 2
+    assert benchmark.extra_info["paired_ratio"] == 2.0 and benchmark.extra_info["paired_rounds"] == 8
+    assert np.median(paired.own_s) / np.median(paired.reference_s) == 3.0  # what two benchmarks' medians say

@@ -19,6 +19,7 @@ from bench.reporting.load import Run, load_trace
 from bench.sim.contact_world import SURFACE_NORMAL_UP
 from bench.sim.trace import Trace
 from bench.spec.kinds import CONTACT
+from bench.spec.pushes import HAND_PROFILE
 
 
 @dataclass(frozen=True)
@@ -34,7 +35,7 @@ class Replay:
     force_names: tuple[str, ...]  # what each force is, for the text: `push #0`, `Fn`
     arrow_m_per_n: float  # the arrows' scale (a contact task's forces are a tenth of a push's)
     targets_m: np.ndarray  # (n, k, 3): a hand push's moving target in the world; nan for other forces
-    goals_m: np.ndarray  # (k, 3): a hand push's goal, p0 + target_m d0; nan for other forces
+    goals_m: np.ndarray  # (k, 3): a hand push's goal, p0 + its target_m x d0; nan for other forces
 
     @property
     def end_s(self) -> float:
@@ -86,7 +87,7 @@ def load_replay(run: Run, dof: int) -> Replay:
         names = tuple(f"push #{run.pushes[k].get('index', k)}" for k in range(n_pushes))
         targets, goals = np.full_like(points, np.nan), np.full((n_pushes, 3), np.nan)
         for k, push in enumerate(run.pushes):
-            if f"hand{k}_target_m" in trace and push.get("target_m") is not None:
+            if push.get("profile") == HAND_PROFILE:
                 along = _columns(trace, [f"hand{k}_target_m", f"hand{k}_disp_m"], path)
                 targets[:, k], goals[k] = hand_target_points(points[:, k], forces[:, k], *along.T, push["target_m"])
     # A run that ended early keeps its recorded samples; nan joint angles (never written) are not drawable.
@@ -109,12 +110,14 @@ def load_replay(run: Run, dof: int) -> Replay:
 
 
 def hand_target_points(
-    points_m: np.ndarray, forces_n: np.ndarray, target_m: np.ndarray, disp_m: np.ndarray, goal_distance_m: float
+    points_m: np.ndarray, forces_n: np.ndarray, target_along_m: np.ndarray, disp_m: np.ndarray, goal_distance_m: float
 ) -> tuple[np.ndarray, np.ndarray]:
-    """A hand push's target (n, 3) and goal (3,) in the world, from its recorded samples: p0 + target_m d0 and p0 +
-    goal_distance_m d0. The hand's force acts along d0 and never pulls, so d0 is the direction of its first
-    nonzero force; p0 is the contact point recorded then, less its displacement along d0 (0 there in practice:
-    the push's first period pushes with the spring at the target's start, 0, so the arm has not moved yet).
+    """A hand push's target (n, 3) and goal (3,) in the world, from its recorded samples: p0 + target_along_m d0 and
+    p0 + goal_distance_m d0 (the push's `target_m`). The trace records no p0 or d0. The hand's force acts along d0
+    and never pulls, so d0 is the direction of its first nonzero force; p0 is the contact point recorded then,
+    less its displacement along d0. That is exact when the point has not moved off d0's line by then. A hand
+    starting on a resting arm pushes from its second period on, when the arm has not moved yet; one starting on
+    a moving arm may push 0 N for longer, and the point's sideways drift until then shifts both markers.
     All nan if the hand never pushed."""
     magnitude = np.linalg.norm(forces_n, axis=1)
     acting = np.flatnonzero((magnitude > 0) & np.all(np.isfinite(points_m), axis=1) & np.isfinite(disp_m))
@@ -123,4 +126,4 @@ def hand_target_points(
     first = acting[0]
     direction = forces_n[first] / magnitude[first]
     origin = points_m[first] - disp_m[first] * direction
-    return origin + np.asarray(target_m)[:, None] * direction, origin + goal_distance_m * direction
+    return origin + np.asarray(target_along_m)[:, None] * direction, origin + goal_distance_m * direction

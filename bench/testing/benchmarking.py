@@ -1,16 +1,17 @@
 """Benchmark fixtures and the ratio report: speed as ratios against a baseline measured in the same run.
 
 `python -m bench.benchmarking RESULTS.json` reads pytest-benchmark's JSON and prints each control period's
-median time over the baseline's (10 plain stepSimulation calls of an identical world), with PASS or FAIL
-against the bound, and its overhead above the floor (the pybullet calls a period cannot avoid). It exits 0
-either way: shared machines are noisy, CI is not failed on it.
+ratio to the baseline (10 plain stepSimulation calls of an identical world), with PASS or FAIL against the bound,
+and its overhead above the floor (the pybullet calls a period cannot avoid). It exits 0 either way: shared
+machines are noisy, CI is not failed on it.
 
 Every period benchmark runs PERIODS_PER_ROUND periods per round (skin frames arrive in 2 of every 5 periods:
-40 Hz against 100 Hz), and the report gives times per period. The periods and the floors are also timed in pairs
-(`PairedRounds`): each round right after a round of the baseline's (or, for a hand period, of its replay's), and
-the report's ratio is the median of the pairs' ratios. A shared machine's speed changes within a minute (seen
-here: the baseline at 52 and at 115 us a period in one run); two benchmarks timed a minute apart then disagree by
-tens of percent, and a pair does not.
+40 Hz against 100 Hz), and the report gives times per period. The periods and the floors are timed in pairs
+(`PairedRounds`): each round right after a round of the baseline (a hand period's right after a round of its
+replay), and the ratio is the median over the pairs. A shared machine's speed changes within a minute (seen here:
+the baseline at 52 and at 115 us a period in one run); two benchmarks timed a minute apart then disagree by tens
+of percent, and a pair does not. Results without pairs (older JSON) are judged by the ratio of two benchmarks'
+medians, and the report says which ratio each line gives.
 """
 
 from __future__ import annotations
@@ -267,7 +268,7 @@ def _hand_period(name: str, median: float, run: _Run):
     line += f" (bound {HAND_BOUND:g}) {_verdict(ok)}"
     scripted = run.medians.get(name.replace(HAND_PERIOD_TEST, PERIOD_TEST, 1))
     if scripted is not None:  # other physics: the arm moves otherwise under scripted pushes
-        line += f"; {median / scripted:.2f}x the scripted push's period"
+        line += f"; {median / scripted:.2f}x the scripted push's period, of medians"
     return line, ok
 
 
@@ -337,8 +338,8 @@ JUDGES: tuple[Judge, ...] = (
 
 
 def ratio_report(results: dict) -> tuple[str, bool]:
-    """Lines `name: us per period, ratio x (bound b) PASS|FAIL, +us above the floor (f baselines)`, one per
-    benchmark from the first of JUDGES that knows its kind, and whether every bounded figure is in bounds."""
+    """Lines `name: us a period, ratio x paired|of medians (bound b) PASS|FAIL; us above the floor (f baselines)`,
+    one per benchmark from the first of JUDGES that knows its kind, and whether every bounded figure is in bounds."""
     medians = {b["name"]: b["stats"]["median"] for b in results["benchmarks"]}
     base = medians.get(BASELINE)
     run = _Run(medians, {b["name"]: b.get("extra_info", {}) for b in results["benchmarks"]}, base)
