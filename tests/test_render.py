@@ -353,6 +353,14 @@ def test_report_animate_embeds_one_animation_per_scenario_and_changes_nothing_el
     assert not (plain / "animations").exists()
 
 
+def test_report_animate_says_what_a_hand_s_markers_are_only_where_it_draws_them(hand_results, results_dir, tmp_path):
+    marker_text = "goal is the cross, and its target on the way there the ring."  # the animation's caption, in HTML
+    for results, hands in ((hand_results, True), (results_dir, False)):
+        out = tmp_path / results.parent.name
+        assert main(["report", str(results), "-o", str(out), "--animate"]) == 0
+        assert (marker_text in (out / "report.html").read_text()) is hands
+
+
 def test_report_animate_notes_a_scenario_it_cannot_draw(results_dir, tmp_path):
     copy = _copy(results_dir, tmp_path)
     for trace in (copy / "traces").glob("still__*"):

@@ -44,6 +44,7 @@ from bench.reporting.tables import (
 )
 from bench.scoring.contact import fullest_pad_sample
 from bench.spec.kinds import CONTACT, PUSH
+from bench.spec.pushes import HAND_PROFILE
 from bench.util.atomic import write_bytes_atomic, write_text_atomic
 from bench.util.figures import controller_colours, png_bytes
 from bench.util.text import seeds_text
@@ -167,6 +168,8 @@ class _Builder:
             "Replay of the recorded runs (lowest seed), controllers side by side; arrows: each force at its contact "
             "point, pointing the way it acts on the arm, its length proportional to the force."
         )
+        if any(push.get("profile") == HAND_PROFILE for push in ordered[0].pushes):
+            caption += " A hand push's goal is the cross, and its target on the way there the ring."
         file = f"{ANIMATIONS_DIR}/{_anchor('scenario', scenario)}.gif"
         return AnimatedImage(gif, f"{scenario}: replay", file, caption)
 
