@@ -16,6 +16,7 @@ medians, and the report says which ratio each line gives.
 
 from __future__ import annotations
 
+import functools
 import gc
 import json
 import statistics
@@ -78,6 +79,13 @@ def bench_scenario(robot_name: str = "jaco2dof", *, hand: bool = False) -> Loade
     return LoadedScenario(spec, Path("<benchmark>"), "benchmark", robot, {"torque": TORQUE_PROFILES["jaco"]})
 
 
+@functools.cache
+def _hand_replay_task(controller: str) -> type:
+    """The replay task of the benchmark's hand episode with this controller, recorded once per process: the hand
+    period's benchmark and the replay's own replay the same episode (the replay copies what it changes)."""
+    return replay_task(record_hand_episode(bench_scenario(hand=True), controller)[0])
+
+
 class ControlPeriodBench:
     """One control period of the real episode loop per call, through its public stepping API (a fresh episode
     when one runs out)."""
@@ -87,7 +95,7 @@ class ControlPeriodBench:
         self.controller_name = controller
         prepare_for(self.scenario, controllers.get(controller))  # e.g. the skin model, outside the timing
         # with `replay`, the hand episode's forces and contacts replayed, no hand computed (bench.testing.hand_replay)
-        self._task_class = replay_task(record_hand_episode(self.scenario, controller)[0]) if replay else None
+        self._task_class = _hand_replay_task(controller) if replay else None
         self._new_episode()
         gc.freeze()  # what setup imported and built is not the period's: full collections leave it alone
 
