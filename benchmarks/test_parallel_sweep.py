@@ -20,7 +20,8 @@ from bench.results.writer import ResultsWriter
 
 SPEEDUP_BOUND = 1.7
 RUNS = 48
-ROUNDS = 3
+# Three until 2026-12-24; with the install's bytecode all six rounds of two CIs read 1.75-1.82x (docs/speed.md).
+ROUNDS = 2
 SWEEP = """\
 name: speed
 controllers: [admittance]
@@ -52,7 +53,7 @@ def _sweep_seconds(tmp: Path, workers: int, label: str) -> float:
 
 @pytest.mark.benchmark(group="parallel-sweep")
 def test_parallel_sweep_speedup(benchmark, tmp_path):
-    """One worker, then two, in each of three rounds (interleaved, so a passing load spike hurts one round, not a
+    """One worker, then two, in each of ROUNDS rounds (interleaved, so a passing load spike hurts one round, not a
     side); the speed-up is the median of the rounds' ratios. The benchmarked call is the whole comparison."""
     (tmp_path / "speed.sweep.yaml").write_text(SWEEP, encoding="utf-8")
     seconds: dict[int, list[float]] = {1: [], 2: []}
