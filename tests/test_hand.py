@@ -364,6 +364,23 @@ def test_the_hand_episode_replayed_without_its_hands_is_the_same_episode(control
     assert np.all(np.isnan(replayed["hand0_disp_m"]))  # the replay computed no hand
 
 
+def test_the_hand_floor_queries_the_frames_as_the_hands_do():
+    """The hand's floor (the replay with the hand's frame query, bench.testing.hand_replay) queries the frames in
+    exactly the periods the hands did: `admittance` queries none of its own, and PyBullet's query touches the
+    simulation's last bits, so its replay now gives the hand episode's other columns bit for bit."""
+    scenario = load_scenario(HAND_DIR / "hand_tip_left_firm.yaml")
+    recording, trace = record_hand_episode(scenario, "admittance")
+    made = controllers.make("admittance", scenario.robot, None, scenario.sensor_profiles)
+    with Episode(scenario, made, seed=0, task_class=replay_task(recording, frame_query=True)) as episode:
+        episode.run()
+        replayed = episode.trace
+    assert np.ptp(trace["q1"]) > 0.05
+    for name in trace.columns:
+        if not name.startswith("hand"):
+            np.testing.assert_array_equal(replayed[name], trace[name], err_msg=name)
+    assert np.all(np.isnan(replayed["hand0_disp_m"]))  # still no hand computed
+
+
 def test_the_hands_columns_are_in_a_trace_read_mid_episode():
     """The hands' columns are written when the trace is read (off the per-period path), also part way through."""
     early, full = read_part_way(_episode("hand_mid_up_firm", "admittance"), 150)

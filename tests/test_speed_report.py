@@ -151,6 +151,26 @@ def test_paired_ratios_are_judged_in_place_of_the_medians_ratio():
     )
 
 
+def test_the_hand_floor_is_shown_over_the_replay_and_the_hand_above_it():
+    """The hand's floor (the replay with the hand's frame query) is reported over the replay, without a bound, and
+    the hand period's line says how far above it the hand is: a difference of two ratios over the same replay."""
+    results = {"benchmarks": [
+        _paired("test_hand_floor[admittance]", 61.2, 1.13, 54.2),
+        _paired("test_hand_period[admittance]", 63.4, 1.17, 54.2),
+    ]}  # fmt: skip
+    text, ok = ratio_report(results)
+    lines = dict(line.split(": ", 1) for line in text.splitlines())
+    assert lines["test_hand_floor[admittance]"] == (
+        "61.2 us a period, 1.13x its replay, paired (the hand's floor: the replay and the hand's frame query)"
+    )
+    assert lines["test_hand_period[admittance]"] == (
+        "63.4 us a period, 1.17x its replay, paired (bound 1.1) FAIL; 0.04 replays above its floor"
+    )
+    assert ok is False  # the floor itself is never judged, the hand is
+    results["benchmarks"][1]["extra_info"]["paired_ratio"] = 1.09
+    assert ratio_report(results)[1] is True
+
+
 class _Benchmark:
     """pytest-benchmark's pedantic as it calls: setup, then the timed target, each round."""
 

@@ -151,6 +151,11 @@ class World:
             self._frames_now = (origins, axes, states[link][4], rotations[link])
         return self._frames_now
 
+    def frame_query(self) -> None:
+        """The frames of the current pose queried (one batched query, kept for the pose as a hand's are), their
+        values unused: what a hand's period must ask of the engine (the hand's floor, bench.testing.hand_replay)."""
+        self._frames()
+
     def contact_in_world(self, contact: ContactGeometry) -> tuple[list[float], list[float]]:
         """(the contact point, the push's force direction), world, at the current pose (a hand's p0 and d0)."""
         _, _, link_origin, rows = self._frames()

@@ -34,7 +34,7 @@ from bench.spec.push import Scenario
 from bench.spec.robot import load_robot
 from bench.spec.scenario import LoadedScenario
 from bench.spec.sensors import TORQUE_PROFILES
-from bench.testing.hand_replay import record_hand_episode, replay_task
+from bench.testing.hand_replay import HandRecording, record_hand_episode, replay_task
 from bench.util.constants import PHYSICS_RATE_HZ
 
 BOUNDS = {"position": 2.0, "admittance": 2.5, "skin": 3.5, "hybrid": 4.5}
@@ -62,6 +62,7 @@ BENCH_DURATION_S = 60.0
 
 HAND_PERIOD_TEST = "test_hand_period"  # the same periods with hand pushes: at most HAND_BOUND more
 HAND_REPLAY_TEST = "test_hand_replay_period"  # ... than the same hand episode replayed, no hand computed
+HAND_FLOOR_TEST = "test_hand_floor"  # the replay with the hand's frame query: what the engine must do for a hand
 HAND_BOUND = 1.10
 
 
@@ -80,22 +81,24 @@ def bench_scenario(robot_name: str = "jaco2dof", *, hand: bool = False) -> Loade
 
 
 @functools.cache
-def _hand_replay_task(controller: str) -> type:
-    """The replay task of the benchmark's hand episode with this controller, recorded once per process: the hand
-    period's benchmark and the replay's own replay the same episode (the replay copies what it changes)."""
-    return replay_task(record_hand_episode(bench_scenario(hand=True), controller)[0])
+def _hand_recording(controller: str) -> HandRecording:
+    """The benchmark's hand episode with this controller, recorded once per process: the hand period's, the hand
+    floor's and the replay's benchmarks replay the same episode (a replay copies what it changes)."""
+    return record_hand_episode(bench_scenario(hand=True), controller)[0]
 
 
 class ControlPeriodBench:
     """One control period of the real episode loop per call, through its public stepping API (a fresh episode
     when one runs out)."""
 
-    def __init__(self, controller: str, *, hand: bool = False, replay: bool = False):
+    def __init__(self, controller: str, *, hand: bool = False, replay: bool = False, frame_query: bool = False):
         self.scenario = bench_scenario(hand=hand or replay)
         self.controller_name = controller
         prepare_for(self.scenario, controllers.get(controller))  # e.g. the skin model, outside the timing
-        # with `replay`, the hand episode's forces and contacts replayed, no hand computed (bench.testing.hand_replay)
-        self._task_class = _hand_replay_task(controller) if replay else None
+        # with `replay`, the hand episode's forces and contacts replayed, no hand computed (bench.testing.hand_replay);
+        # with `frame_query` too, each acting hand's frame query made and its result unused (the hand's floor)
+        recording = _hand_recording(controller) if replay else None
+        self._task_class = None if recording is None else replay_task(recording, frame_query=frame_query)
         self._new_episode()
         gc.freeze()  # what setup imported and built is not the period's: full collections leave it alone
 
@@ -265,6 +268,15 @@ def _hand_replay(name: str, median: float, run: _Run):
     return _period_only(name, median, run, "the hand episode replayed, no hand computed")
 
 
+def _hand_floor(name: str, median: float, run: _Run):
+    """The hand's floor over its replay: the frame query a hand must make, with no law, sample or hold."""
+    if not name.startswith(HAND_FLOOR_TEST) or not run.paired(name):
+        return None
+    ratio, how = run.ratio(name, median, None)
+    note = "the hand's floor: the replay and the hand's frame query"
+    return f"{name}: {run.per_period_us(median):.1f} us a period, {ratio:.2f}x its replay, {how} ({note})", None
+
+
 def _hand_period(name: str, median: float, run: _Run):
     """A hand period over its replay (the hand's own cost), and over the scripted period for reference."""
     replayed = run.medians.get(name.replace(HAND_PERIOD_TEST, HAND_REPLAY_TEST, 1))
@@ -274,6 +286,9 @@ def _hand_period(name: str, median: float, run: _Run):
     ok = ratio <= HAND_BOUND
     line = f"{name}: {run.per_period_us(median):.1f} us a period, {ratio:.2f}x its replay, {how}"
     line += f" (bound {HAND_BOUND:g}) {_verdict(ok)}"
+    floor_name = name.replace(HAND_PERIOD_TEST, HAND_FLOOR_TEST, 1)
+    if run.paired(name) and run.paired(floor_name):  # both over the replay's rounds: the hand above its floor
+        line += f"; {ratio - run.info[floor_name]['paired_ratio']:.2f} replays above its floor"
     scripted = run.medians.get(name.replace(HAND_PERIOD_TEST, PERIOD_TEST, 1))
     if scripted is not None:  # other physics: the arm moves otherwise under scripted pushes
         line += f"; {median / scripted:.2f}x the scripted push's period, of medians"
@@ -336,6 +351,7 @@ JUDGES: tuple[Judge, ...] = (
     _measured,
     _speed_up,
     _hand_replay,
+    _hand_floor,
     _hand_period,
     _without_baseline,
     _floor,

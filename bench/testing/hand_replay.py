@@ -57,6 +57,18 @@ class ReplayedHandTask(PushTask):
         self.contacts = self._contacts_by_period[k]  # a scripted push's contact, one per period
 
 
+class FrameQueryingReplayedHandTask(ReplayedHandTask):
+    """The replay plus what the engine must do for a hand each period: the frame query (one PyBullet
+    getLinkStates, kept for the pose) that places its contact point, its values unused. Over the replay, this is
+    the hand's floor: a position controller's period makes no frame query of its own, so its hands pay for this
+    one; a torque controller's model terms share it (World.dynamics)."""
+
+    def _drive_hands(self, k: int, t: float, state: JointStates) -> None:
+        super()._drive_hands(k, t, state)
+        if self._acting_hands[k]:
+            self.world.frame_query()
+
+
 def record_hand_episode(
     scenario: LoadedScenario, controller_name: str, *, seed: int = 0
 ) -> tuple[HandRecording, Trace]:
@@ -68,6 +80,7 @@ def record_hand_episode(
         return HandRecording(task.pushes, task.contacts_by_period), episode.trace
 
 
-def replay_task(recording: HandRecording) -> type[ReplayedHandTask]:
-    """The task class an Episode takes to replay `recording`."""
-    return type("ReplayedHandTask", (ReplayedHandTask,), {"recording": recording})
+def replay_task(recording: HandRecording, *, frame_query: bool = False) -> type[ReplayedHandTask]:
+    """The task class an Episode takes to replay `recording` (with `frame_query`, the hand's frame query too)."""
+    base = FrameQueryingReplayedHandTask if frame_query else ReplayedHandTask
+    return type(base.__name__, (base,), {"recording": recording})
