@@ -364,16 +364,23 @@ def test_the_hand_episode_replayed_without_its_hands_is_the_same_episode(control
     assert np.all(np.isnan(replayed["hand0_disp_m"]))  # the replay computed no hand
 
 
-def test_the_hand_floor_queries_the_frames_as_the_hands_do():
-    """The hand's floor (the replay with the hand's frame query, bench.testing.hand_replay) queries the frames in
-    exactly the periods the hands did: `admittance` queries none of its own, and PyBullet's query touches the
-    simulation's last bits, so its replay now gives the hand episode's other columns bit for bit."""
+def test_the_hand_floor_queries_the_frames_as_the_hands_do(monkeypatch):
+    """The hand's floor (the replay with the hand's frame query, bench.testing.hand_replay) queries the frames as
+    often as the hands did, and in their periods: `admittance` queries none of its own, and PyBullet's query
+    touches the simulation's last bits, so its replay now gives the hand episode's other columns bit for bit."""
+    import pybullet
+
+    queries = []
+    query = pybullet.getLinkStates
+    monkeypatch.setattr(pybullet, "getLinkStates", lambda *a, **k: queries.append(1) or query(*a, **k))
     scenario = load_scenario(HAND_DIR / "hand_tip_left_firm.yaml")
     recording, trace = record_hand_episode(scenario, "admittance")
+    by_the_hands, queries[:] = len(queries), []
     made = controllers.make("admittance", scenario.robot, None, scenario.sensor_profiles)
     with Episode(scenario, made, seed=0, task_class=replay_task(recording, frame_query=True)) as episode:
         episode.run()
         replayed = episode.trace
+    assert len(queries) == by_the_hands > 100  # one a period of the hand's (and the setup's, alike)
     assert np.ptp(trace["q1"]) > 0.05
     for name in trace.columns:
         if not name.startswith("hand"):

@@ -164,11 +164,20 @@ def test_the_hand_floor_is_shown_over_the_replay_and_the_hand_above_it():
         "61.2 us a period, 1.13x its replay, paired (the hand's floor: the replay and the hand's frame query)"
     )
     assert lines["test_hand_period[admittance]"] == (
-        "63.4 us a period, 1.17x its replay, paired (bound 1.1) FAIL; 0.04 replays above its floor"
+        "63.4 us a period, 1.17x its replay, paired (bound 1.1) FAIL; 2.2 us above its floor (0.04x of the replay)"
     )
     assert ok is False  # the floor itself is never judged, the hand is
     results["benchmarks"][1]["extra_info"]["paired_ratio"] = 1.09
     assert ratio_report(results)[1] is True
+    unpaired = bench_json({"test_hand_floor[admittance]": 61.2 * PERIODS_PER_ROUND})  # a period, never "absolute"
+    lines = dict(line.split(": ", 1) for line in ratio_report(unpaired)[0].splitlines())
+    assert lines["test_hand_floor[admittance]"] == (
+        "61.2 us a period (the hand's floor: the replay and the hand's frame query; no replay in these results: no"
+        " ratio)"
+    )
+    replay = bench_json({"test_hand_replay_period[admittance]": 54.0 * PERIODS_PER_ROUND})
+    unpaired["benchmarks"] += replay["benchmarks"]
+    assert "61.2 us a period, 1.13x its replay, of medians" in ratio_report(unpaired)[0]
 
 
 class _Benchmark:

@@ -270,10 +270,13 @@ def _hand_replay(name: str, median: float, run: _Run):
 
 def _hand_floor(name: str, median: float, run: _Run):
     """The hand's floor over its replay: the frame query a hand must make, with no law, sample or hold."""
-    if not name.startswith(HAND_FLOOR_TEST) or not run.paired(name):
+    if not name.startswith(HAND_FLOOR_TEST):
         return None
-    ratio, how = run.ratio(name, median, None)
     note = "the hand's floor: the replay and the hand's frame query"
+    replayed = run.medians.get(name.replace(HAND_FLOOR_TEST, HAND_REPLAY_TEST, 1))
+    if replayed is None and not run.paired(name):
+        return _period_only(name, median, run, f"{note}; no replay in these results: no ratio")
+    ratio, how = run.ratio(name, median, replayed)
     return f"{name}: {run.per_period_us(median):.1f} us a period, {ratio:.2f}x its replay, {how} ({note})", None
 
 
@@ -288,7 +291,9 @@ def _hand_period(name: str, median: float, run: _Run):
     line += f" (bound {HAND_BOUND:g}) {_verdict(ok)}"
     floor_name = name.replace(HAND_PERIOD_TEST, HAND_FLOOR_TEST, 1)
     if run.paired(name) and run.paired(floor_name):  # both over the replay's rounds: the hand above its floor
-        line += f"; {ratio - run.info[floor_name]['paired_ratio']:.2f} replays above its floor"
+        above = ratio - run.info[floor_name]["paired_ratio"]
+        above_us = above * run.per_period_us(run.info[name]["paired_reference_median_s"])
+        line += f"; {above_us:.1f} us above its floor ({above:.2f}x of the replay)"
     scripted = run.medians.get(name.replace(HAND_PERIOD_TEST, PERIOD_TEST, 1))
     if scripted is not None:  # other physics: the arm moves otherwise under scripted pushes
         line += f"; {median / scripted:.2f}x the scripted push's period, of medians"
