@@ -54,7 +54,8 @@ def _sweep_seconds(tmp: Path, workers: int, label: str) -> float:
 @pytest.mark.benchmark(group="parallel-sweep")
 def test_parallel_sweep_speedup(benchmark, tmp_path):
     """One worker, then two, in each of ROUNDS rounds (interleaved, so a passing load spike hurts one round, not a
-    side); the speed-up is the median of the rounds' ratios. The benchmarked call is the whole comparison."""
+    side); the speed-up is the median of the rounds' ratios: with two rounds their mean, which a spike on one
+    round moves half as far. The benchmarked call is the whole comparison."""
     (tmp_path / "speed.sweep.yaml").write_text(SWEEP, encoding="utf-8")
     seconds: dict[int, list[float]] = {1: [], 2: []}
 

@@ -1,10 +1,11 @@
-"""The machine's own parallel speed-up: the ceiling for benchmarks/test_parallel_sweep.py's bound (1.7x).
+"""The machine's own parallel speed-up: the ceiling over benchmarks/test_parallel_sweep.py's bound (1.7x).
 
-    .venv/bin/python scripts/parallel_floor.py
+    .venv/bin/python scripts/parallel_ceiling.py
 
-Plain `stepSimulation` of a loaded arm, the least an episode's worker does, in one process for 2N steps, then in
-two processes of N steps each at once (process start-up included on both sides, as a pool's is). Their ratio is
-what two cores give pure engine work here; a sweep's speed-up can approach it, not pass it (docs/speed.md).
+Plain `stepSimulation` of the sweep's arm (jaco2dof, as bench.testing.benchmarking.PlainStepBench steps it), the
+least an episode's worker does, in one process for 2N steps, then in two processes of N steps each at once
+(process start-up, the bench's imports included, on both sides, as a pool's is). Their ratio is what two cores
+give pure engine work here; a sweep's speed-up can approach it, not pass it (docs/speed.md).
 """
 
 from __future__ import annotations
@@ -13,17 +14,14 @@ import subprocess
 import sys
 import time
 
-STEPS = 400_000
+STEPS = 2_000_000  # 2N steps ~9 s here: the sweep's one-worker side, ~8.6 s of work beside ~1 s of start-up
 ROUNDS = 3
 CHILD = """
 import sys
-import pybullet
-import pybullet_data
-pybullet.connect(pybullet.DIRECT)
-pybullet.setAdditionalSearchPath(pybullet_data.getDataPath())
-pybullet.loadURDF("kuka_iiwa/model.urdf", useFixedBase=True)
+from bench.testing.benchmarking import PlainStepBench
+step = PlainStepBench().world.physics.step
 for _ in range(int(sys.argv[1])):
-    pybullet.stepSimulation()
+    step()
 """
 
 
@@ -33,8 +31,8 @@ def seconds(processes: int, steps: int) -> float:
     running = [
         subprocess.Popen([sys.executable, "-c", CHILD, str(steps)], stdout=subprocess.DEVNULL) for _ in range(processes)
     ]
-    for process in running:
-        process.wait()
+    if any([process.wait() for process in running]):  # every process waited for, then their exit codes
+        raise SystemExit("a stepping process failed: no speed-up to report")
     return time.perf_counter() - start
 
 
