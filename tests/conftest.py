@@ -86,9 +86,15 @@ def shipped_suite(tmp_path_factory) -> tuple[subprocess.CompletedProcess, Path]:
     return proc, out
 
 
+# Fixtures that run suites (seconds each): under pytest-xdist (`-n 2 --dist loadgroup`) every test that uses one
+# goes to one worker, so that the fixture runs once, not once per worker (test_compare's `results` ran twice: 7 s).
+SHARED_RUN_FIXTURES = ("shipped_suite", "results")
+
+
 def pytest_collection_modifyitems(config, items):
-    """Under pytest-xdist (`-n 2 --dist loadgroup`), every test of the shipped suite's one run goes to one worker,
-    so that the session fixture runs once, not once per worker."""
+    """Each test using a SHARED_RUN_FIXTURES fixture joins that fixture's xdist group."""
     for item in items:
-        if "shipped_suite" in getattr(item, "fixturenames", ()):
-            item.add_marker(pytest.mark.xdist_group("shipped_suite"))
+        for fixture in SHARED_RUN_FIXTURES:
+            if fixture in getattr(item, "fixturenames", ()):
+                item.add_marker(pytest.mark.xdist_group(fixture))
+                break
