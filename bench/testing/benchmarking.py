@@ -228,6 +228,14 @@ class _Run(NamedTuple):
             return self.info[name]["paired_ratio"], "paired"
         return median / reference, "of medians"
 
+    def paired_above(self, name: str, floor_name: str) -> tuple[float, float] | None:
+        """(ratio, us) of name above its floor when both were paired with the same reference (a difference of two
+        ratios taken alike, in name's own reference rounds); None otherwise."""
+        if not (self.paired(name) and self.paired(floor_name)):
+            return None
+        above = self.info[name]["paired_ratio"] - self.info[floor_name]["paired_ratio"]
+        return above, above * self.per_period_us(self.info[name]["paired_reference_median_s"])
+
 
 # A judge: (benchmark name, its median, the run) -> (its report line, PASS True / FAIL False / None: no bound),
 # or None when the benchmark is not its kind. JUDGES are asked in order; the first that answers reports it.
@@ -289,11 +297,9 @@ def _hand_period(name: str, median: float, run: _Run):
     ok = ratio <= HAND_BOUND
     line = f"{name}: {run.per_period_us(median):.1f} us a period, {ratio:.2f}x its replay, {how}"
     line += f" (bound {HAND_BOUND:g}) {_verdict(ok)}"
-    floor_name = name.replace(HAND_PERIOD_TEST, HAND_FLOOR_TEST, 1)
-    if run.paired(name) and run.paired(floor_name):  # both over the replay's rounds: the hand above its floor
-        above = ratio - run.info[floor_name]["paired_ratio"]
-        above_us = above * run.per_period_us(run.info[name]["paired_reference_median_s"])
-        line += f"; {above_us:.1f} us above its floor ({above:.2f}x of the replay)"
+    above_floor = run.paired_above(name, name.replace(HAND_PERIOD_TEST, HAND_FLOOR_TEST, 1))
+    if above_floor is not None:  # both over the replay's rounds: the hand above its floor
+        line += f"; {above_floor[1]:.1f} us above its floor ({above_floor[0]:.2f}x of the replay)"
     scripted = run.medians.get(name.replace(HAND_PERIOD_TEST, PERIOD_TEST, 1))
     if scripted is not None:  # other physics: the arm moves otherwise under scripted pushes
         line += f"; {median / scripted:.2f}x the scripted push's period, of medians"
@@ -338,9 +344,9 @@ def _control_period(name: str, median: float, run: _Run):
     line = f"{name}: {own}, ratio {ratio:.2f}x {how}{bound_text} {verdict}".rstrip()
     floor_name = f"{FLOOR_TEST}[{FLOOR_OF.get(controller, '')}]"
     floor = run.medians.get(floor_name)
-    if floor is not None and run.paired(name) and run.paired(floor_name):  # in this benchmark's baseline rounds
-        above = ratio - run.info[floor_name]["paired_ratio"]
-        above_us = above * run.per_period_us(run.info[name]["paired_reference_median_s"])
+    paired_above = None if floor is None else run.paired_above(name, floor_name)  # in this one's baseline rounds
+    if paired_above is not None:
+        above, above_us = paired_above
     elif floor is not None and run.base is not None:
         above, above_us = (median - floor) / run.base, run.per_period_us(median - floor)
     else:
