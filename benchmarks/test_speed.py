@@ -118,13 +118,38 @@ def _saturated_three_40mm():
     return FastSolver(mesh), elements, 1.0 + rise[elements]
 
 
-@pytest.mark.parametrize("path", ["fast-warm", "fast-warm-new-pressure", "fast-cold", "exact"])
+def _first_frame_after_setup(benchmark) -> None:
+    """The skin model's first frame of three saturated 40 mm patches, each round after a setup that cleared the
+    forward model's cache and prepared the patches as an episode's setup does (SkinModel.prepare, untimed)."""
+    from bench.sensors.contact import Patch
+    from bench.sensors.eit_skin import skin_model_for
+    from bench.spec.robot import load_robot
+
+    model = skin_model_for(load_robot("jaco2dof"))
+    patches = [Patch(u, v, 0.040, 1e6, key) for key, (u, v) in enumerate([(0.06, 0.07), (0.16, 0.18), (0.26, 0.07)])]
+    elements, conductivity = model.conductivity_change(patches)
+
+    built = []
+
+    def setup():
+        model.solver.clear_support_cache()
+        model.prepare([patches])
+        built.append(model.solver.builds)
+
+    benchmark.pedantic(model.solver.delta_v, (elements, conductivity), setup=setup, rounds=300, warmup_rounds=5)
+    assert model.solver.builds == built[-1]  # the timed frames built nothing: setup foresaw their element set
+
+
+@pytest.mark.parametrize("path", ["fast-warm", "fast-warm-new-pressure", "fast-prepared", "fast-cold", "exact"])
 def test_forward_frame_saturated(benchmark, path):
     """One frame's forward model, three saturated 40 mm contacts: the fast path with its per-element-set data
-    kept (consecutive frames of a push: the same inputs, or the same elements at a new pressure each frame) or
-    rebuilt every call, and the exact update as the same-run baseline (budget 0.2 ms for the fast ones)."""
+    kept (consecutive frames of a push: the same inputs, or the same elements at a new pressure each frame), the
+    first frame after an episode's setup built them (EITSkin.prepare; the loop's worst frame) or rebuilt every
+    call (a set no setup foresaw), and the exact update as the same-run baseline (budget 0.2 ms for the loop's)."""
     solver, elements, conductivity = _saturated_three_40mm()
-    if path == "exact":
+    if path == "fast-prepared":
+        _first_frame_after_setup(benchmark)
+    elif path == "exact":
         benchmark(solver.delta_v_exact, elements, conductivity)
     elif path == "fast-cold":
 

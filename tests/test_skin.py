@@ -384,3 +384,51 @@ def test_the_touch_threshold_sits_between_a_quarter_and_a_half_newton_fingertip(
     quarter = (trace.t >= 3.05) & (trace.t < 4.5)
     assert np.mean(trace["skin_touch"][half]) > 0.9
     assert np.mean(trace["skin_touch"][quarter]) < 0.1
+
+
+SKIN_SETUP_SCENARIO = """\
+name: skin_setup
+duration: 2.0
+pushes:
+  - {start: 0.2, duration: 0.6, peak: 30.0, location: 0.25, direction: left, contact_radius: 0.04}
+  - {start: 0.5, duration: 0.6, peak: 30.0, location: 0.15, direction: up, contact_radius: 0.04}
+  - {start: 1.3, duration: 0.6, peak: 20.0, profile: hand, target_m: 0.03, location: 0.30, direction: right,
+     contact_radius: 0.03}
+"""
+
+
+def test_an_episode_builds_what_its_skin_frames_need_at_setup(monkeypatch):
+    """Every element set an episode's skin frames see is built at its setup (EITSkin.prepare), none in the loop:
+    firm 40 mm pushes alone and two at once, and a hand push; and the frames are a run's that builds each set on
+    first sight, bit for bit (the forward model's cache changes no output)."""
+    from pathlib import Path
+
+    from bench.episode.run import simulate
+    from bench.sensors.eit_skin import SkinModel
+    from bench.spec.scenario import load_scenario_text
+    from bench.training.session import _SkinRecorder
+
+    scenario = load_scenario_text(SKIN_SETUP_SCENARIO, Path("skin_setup.yaml"))
+    solver = skin_model_for(ROBOT).solver
+    builds_at_setup = []
+    prepare = SkinModel.prepare
+
+    def counted(self, patch_sets):
+        prepare(self, patch_sets)
+        builds_at_setup.append(self.solver.builds)
+
+    monkeypatch.setattr(SkinModel, "prepare", counted)
+    solver.clear_support_cache()
+    prepared = _SkinRecorder(ROBOT)
+    assert simulate(scenario, prepared, seed=0).status == "ok"
+    assert len(prepared.frames) > 40
+    assert builds_at_setup and builds_at_setup[0] >= 4  # three sets (one and two pushes) and the hand's, at least
+    assert solver.builds == builds_at_setup[0]  # nothing built after setup
+
+    monkeypatch.setattr(SkinModel, "prepare", lambda self, patch_sets: None)
+    solver.clear_support_cache()
+    before = solver.builds
+    unprepared = _SkinRecorder(ROBOT)
+    assert simulate(scenario, unprepared, seed=0).status == "ok"
+    assert solver.builds - before >= 4  # without it, the loop builds them on first sight
+    np.testing.assert_array_equal(np.array(unprepared.frames), np.array(prepared.frames))

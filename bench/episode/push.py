@@ -147,6 +147,8 @@ class PushTask(Task):
         self._truth_done = 0  # samples before it have their ground truth written (_write_truth)
         self._periods = periods
         self._levers = self._lever_bounds()
+        if self.skin is not None:
+            self.skin.prepare(self._skin_patch_sets())
 
     def _allocate_trace(self, n_pushes: int) -> None:
         """The trace over one matrix, a row per sample, written by contiguous column groups."""
@@ -226,6 +228,19 @@ class PushTask(Task):
                 cached = self._patch_of[i] = (normal_n, self._patch_site(i).patch(normal_n))
             self._patches.append((i, cached[1]))
         return [patch for _, patch in self._patches]
+
+    def _skin_patch_sets(self) -> list[list[Patch]]:
+        """The sets of patches the skin's frames may see, one per distinct set of pushes with a force at some
+        period's first step (a hand's always counts), for the skin to build ahead (EITSkin.prepare)."""
+        seen: dict[tuple[int, ...], None] = {}
+        for k, acting in enumerate(self._acting):
+            step = k * self.substeps
+            pressing = tuple(
+                i for i in acting if self._normal[i] > 0.0 and (i in self.hands or self.pushes[i].at(step) != 0.0)
+            )
+            if pressing:
+                seen[pressing] = None
+        return [[self._patch_site(i).patch(1.0) for i in pressing] for pressing in seen]
 
     def _patch_site(self, i: int) -> PatchSite:
         """Push i's patch site on the sheet, found once (its place and size do not change, only its force)."""

@@ -413,7 +413,9 @@ class FastSolver:
     three saturated 40 mm contacts see docs/speed.md, against 1.5-2 ms for the exact update. What depends only on
     the element set (the split into O and C, G[O, O]^-1, index maps) is kept in a small LRU cache, and with it,
     per pattern of uniform nodes, the Sigma_g blocks and the no-touch Schur term; every cached item is a function
-    of its key, so the cache changes no output bit.
+    of its key, so the cache changes no output bit. Building them is most of a frame that sees an element set
+    first (~0.8 ms for three 40 mm contacts, against ~0.11 ms warm), so an episode builds its pushes' sets at
+    setup (`prepare`, from bench.episode.push).
     """
 
     EXACT_MAX_NODES = 60  # at or below this many touched nodes the exact Woodbury update is used (and is faster)
@@ -453,6 +455,20 @@ class FastSolver:
         self._degree = np.bincount(self._elements.reshape(-1), minlength=n)  # elements per node
         self._interfaces: OrderedDict[bytes, _Interface | _Small] = OrderedDict()
         self._supports: OrderedDict[bytes, _Support] = OrderedDict()
+        self._capacity = self.SUPPORT_CACHE_SIZE  # element sets kept; `prepare` raises it to what it was given
+        self.builds = 0  # element-set data built (interface or exact gathers): a cold frame's work, counted
+
+    def prepare(self, touches: list[tuple[np.ndarray, np.ndarray]], *, exact: bool = False) -> None:
+        """Build ahead what `delta_v` (and `delta_v_exact`) need for these (elements, conductivity) touches, each
+        as one frame would give it, and keep them all (the cache grows to hold them): a frame that then sees one
+        of these element sets, with the same pattern of equal conductivities, takes the warm path. What a touch
+        needs depends on its element set, so the build (~0.8 ms for three 40 mm contacts) moves from an
+        episode's first frame of a push to its setup, once per push site. Outputs do not change (the cache
+        changes no bit). `exact`: for `delta_v_exact`'s frames."""
+        self._capacity = max(self.SUPPORT_CACHE_SIZE, len(touches))
+        solve = self.delta_v_exact if exact else self.delta_v
+        for elements, conductivity in touches:
+            solve(elements, conductivity)
 
     def clear_support_cache(self) -> None:
         """Forget the per-element-set data of the fast path (outputs do not change; for cold-start timing)."""
@@ -590,7 +606,8 @@ class FastSolver:
         g = self._G[np.ix_(nodes, nodes)]
         support = _Support(nodes, flat, self._ke[idx], g, self._U0[nodes], self._Y[:, nodes])
         self._supports[key] = support
-        if len(self._supports) > self.SUPPORT_CACHE_SIZE:
+        self.builds += 1
+        while len(self._supports) > self._capacity:
             self._supports.popitem(last=False)
         return support
 
@@ -601,7 +618,8 @@ class FastSolver:
         if iface is None:
             built = _build_interface(self, idx)
             iface = self._interfaces[key] = _SMALL if built is None else built  # small sets kept as such too
-            if len(self._interfaces) > self.SUPPORT_CACHE_SIZE:
+            self.builds += built is not None
+            while len(self._interfaces) > self._capacity:
                 self._interfaces.popitem(last=False)
         else:
             self._interfaces.move_to_end(key)
@@ -617,6 +635,7 @@ class FastSolver:
         split = f.splits.get(key)
         if split is None:
             split = _build_split(self, f, uniform)
+            self.builds += 1
             if len(f.splits) >= 4:  # patterns of equal conductivities of one element set: usually one
                 f.splits.pop(next(iter(f.splits)))
             f.splits[key] = split

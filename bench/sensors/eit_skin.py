@@ -108,6 +108,17 @@ class SkinModel:
         """Patch i's response: given (the film's memory), else its saturation at its pressure."""
         return float(saturation(patches[i].pressure_pa, self.profile)) if responses is None else responses[i]
 
+    def prepare(self, patch_sets: list[list[Patch]]) -> None:
+        """Build ahead the forward model's data for the frames these sets of patches will give (FastSolver.prepare),
+        each patch at full response: what a frame needs depends on the elements its patches cover, not on their
+        pressure (for one patch, nor does its pattern of equal conductivities)."""
+        touches = []
+        for patches in patch_sets:
+            elements, conductivity = self.conductivity_change(patches, [1.0] * len(patches))
+            if elements.size:
+                touches.append((elements, conductivity))
+        self.solver.prepare(touches, exact=self.profile.forward_model != "fast")
+
     def delta_v(self, patches: list[Patch], responses: list[float] | None = None) -> np.ndarray:
         """dV = V - V_no_touch in volts, (208,), by the profile's forward model (fast or exact)."""
         elements, conductivity = self.conductivity_change(patches, responses)
@@ -130,6 +141,10 @@ class EITSkin:
         self._memory = FilmMemory(p, self._clock.period_s)
         self._bias = RandomWalkBias(len(model.v0_v), p.bias_std_v, p.bias_drift_v_per_sqrt_s, self._clock.period_s, rng)
         self.frame_v = self._digitise(self._delay.push(model.v0_v), self._bias.value)
+
+    def prepare(self, patch_sets: list[list[Patch]]) -> None:
+        """Ready the forward model for frames of these sets of patches (SkinModel.prepare): at setup, not in a loop."""
+        self.model.prepare(patch_sets)
 
     def read(self, t: float, patches: list[Patch]) -> tuple[np.ndarray, bool]:
         """The latest frame (208 volts) at time t and whether it is new at this call."""
