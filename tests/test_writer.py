@@ -40,6 +40,7 @@ def awkward_matrix(rows: int, cols: int, seed: int) -> np.ndarray:
     rng = np.random.default_rng(seed)
     special = [np.nan, -np.nan, np.inf, -np.inf, -0.0, 0.0, 1e300, -1e-300, 5e-324, 1.7976931348623157e308]
     special += [123456789012.0, 0.1 + 0.2, 1e-5, 1e-4, 9999999999.5, 99999.999995, 1.0, -2.0, 1e16, 2.5e-7]
+    special += [-1.234567891234e-100, -9.999999999e-99]  # the widest texts, 17 characters
     values = rng.normal(0.0, 10.0 ** rng.integers(-12, 12, size=(rows, cols)))
     chosen = rng.random((rows, cols)) < 0.3
     values[chosen] = rng.choice(special, size=int(chosen.sum()))

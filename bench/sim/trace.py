@@ -11,6 +11,9 @@ import numpy as np
 from bench.util.atomic import write_text_atomic
 
 CSV_FORMAT = "%.10g"
+CSV_WIDTH = 17  # the widest CSV_FORMAT text of a double: "-1.234567891e-100"
+_CSV_CELL = f"%{CSV_WIDTH}{CSV_FORMAT[1:]},"  # a value right-aligned in CSV_WIDTH, and its comma
+_PAD = ord(" ")
 CSV_BLOCK_ROWS = 256  # rows laid out at a time by csv_rows
 
 
@@ -84,7 +87,7 @@ class Trace:
             matrix = self.rows  # the columns are the matrix's, in its order: read it as it is (no copy)
         else:
             matrix = self.stack(names)
-        return ",".join(names) + "\n" + csv_rows(matrix, CSV_FORMAT)
+        return ",".join(names) + "\n" + csv_rows(matrix)
 
     def to_csv(self, path: Path) -> None:
         write_text_atomic(path, self.to_csv_text())
@@ -99,15 +102,15 @@ class Trace:
         return cls({name: data[:, i] for i, name in enumerate(names)})
 
 
-def csv_rows(matrix: np.ndarray, fmt: str = CSV_FORMAT) -> str:
-    """Rows of a float matrix as CSV text, each value `fmt % value`, a comma between values and a newline after
-    each row: the text np.savetxt(fmt=fmt, delimiter=",") writes, byte for byte, in one vectorised pass.
+def csv_rows(matrix: np.ndarray) -> str:
+    """Rows of a float matrix as CSV text, each value `CSV_FORMAT % value`, a comma between values and a newline
+    after each row: the text np.savetxt(fmt=CSV_FORMAT, delimiter=",") writes, byte for byte, in one vectorised pass.
 
     savetxt formats every cell in Python. A trace repeats itself down its columns (nan for an idle push, a
     held reference, a constant channel: ~8% of a push trace's cells differ from the one above, ~5% of its
-    values are distinct), so here each distinct value is formatted once, and the cells are laid out from those
-    texts with array operations. Values are told apart by their 64 bits: -0.0 and 0.0 (and nan payloads) keep
-    the text `fmt` gives each.
+    values are distinct), so here each distinct value is formatted once, right-aligned in a fixed width (one
+    format call, no split), and the cells are laid out from those texts with array operations. Values are told
+    apart by their 64 bits: -0.0 and 0.0 (and nan payloads) keep the text the format gives each.
     """
     values = np.asarray(matrix, dtype=float)
     if values.ndim != 2:
@@ -124,19 +127,21 @@ def csv_rows(matrix: np.ndarray, fmt: str = CSV_FORMAT) -> str:
     distinct, value_of_run = np.unique(down[first], return_inverse=True)
     value_of_cell = np.repeat(value_of_run, np.diff(first, append=down.size)).reshape(c, n).T
     value_of_cell = np.ascontiguousarray(value_of_cell)
-    # Each distinct value's text and a comma, NUL-padded to a common width (fmt never writes a NUL).
+    # Each distinct value's text and a comma, right-aligned in CSV_WIDTH + 1 bytes (the format writes no space).
     numbers = distinct.view(np.float64).tolist()
-    texts = np.array((f"{fmt},\0" * len(numbers) % tuple(numbers)).encode("ascii").split(b"\0")[:-1])
+    cell = CSV_WIDTH + 1
+    texts = np.frombuffer((_CSV_CELL * len(numbers) % tuple(numbers)).encode("ascii"), dtype=f"S{cell}")
+    if texts.size != len(numbers):
+        raise AssertionError(f"a value's text is wider than {CSV_WIDTH} characters")  # CSV_WIDTH is the widest
     # Laid out a block of rows at a time: the padded cells of a block stay in the cache (and in memory the
-    # allocator reuses; one padded matrix of a whole trace, ~27 MB, cost page faults each time, ~3x the block's).
-    width, row_end = texts.dtype.itemsize, np.char.str_len(texts) - 1
+    # allocator reuses; one padded matrix of a whole trace, ~28 MB, cost page faults each time, ~3x the block's).
     blocks = []
     for lo in range(0, n, CSV_BLOCK_ROWS):
         block = value_of_cell[lo : lo + CSV_BLOCK_ROWS]
-        cells = texts[block].view(np.uint8).reshape(block.shape[0], c, width)
-        cells[np.arange(block.shape[0]), c - 1, row_end[block[:, -1]]] = ord("\n")  # each row's end
+        cells = texts[block].view(np.uint8).reshape(block.shape[0], c, cell)
+        cells[:, c - 1, cell - 1] = ord("\n")  # each row's end, in place of its last comma
         laid_out = cells.ravel()
-        blocks.append(laid_out[laid_out != 0].tobytes())
+        blocks.append(laid_out[laid_out != _PAD].tobytes())
     return b"".join(blocks).decode("ascii")
 
 
