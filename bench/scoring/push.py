@@ -249,10 +249,12 @@ def estimate_metrics(trace: Trace, first: int, last: int, th: Thresholds = DEFAU
     true_cls = dominant_class(tau_true[counted])
     est_cls = dominant_class(tau_est[counted])
     result["estimate_direction_accuracy"] = float(np.mean(true_cls == est_cls))
-    confusion = {name: {other: 0 for other in (*CLASS_NAMES, "none")} for name in CLASS_NAMES}
-    for tc, ec in zip(true_cls, est_cls, strict=True):
-        confusion[CLASS_NAMES[tc]][CLASS_NAMES[ec] if ec >= 0 else "none"] += 1
-    result["estimate_confusion"] = confusion
+    n_classes = len(CLASS_NAMES)  # the estimate's "none" (-1) counted in the last column
+    pairs = true_cls * (n_classes + 1) + np.where(est_cls >= 0, est_cls, n_classes)
+    counts = np.bincount(pairs, minlength=n_classes * (n_classes + 1)).reshape(n_classes, n_classes + 1).tolist()
+    result["estimate_confusion"] = {
+        name: dict(zip((*CLASS_NAMES, "none"), row, strict=True)) for name, row in zip(CLASS_NAMES, counts, strict=True)
+    }
     error = np.linalg.norm(np.nan_to_num(tau_est[counted], nan=0.0) - tau_true[counted], axis=1)
     result["torque_error_rms_nm"] = float(np.sqrt(np.mean(error**2)))
     return result
