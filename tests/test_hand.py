@@ -342,14 +342,33 @@ def test_compare_flags_a_hand_that_no_longer_gets_there(tmp_path, capsys):
     assert code == 0
 
 
+@pytest.fixture(scope="module")
+def recorded_hand_episodes():
+    """controller -> (the hand_tip_left_firm episode's recording, its trace, the frame queries it made): each
+    recorded once, for the replay and the floor tests alike."""
+    recorded = {}
+
+    def record(controller: str):
+        if controller not in recorded:
+            queries = []
+            query = pybullet.getLinkStates
+            with pytest.MonkeyPatch.context() as patch:
+                patch.setattr(pybullet, "getLinkStates", lambda *a, **k: queries.append(1) or query(*a, **k))
+                recording, trace = record_hand_episode(load_scenario(HAND_DIR / "hand_tip_left_firm.yaml"), controller)
+            recorded[controller] = recording, trace, len(queries)
+        return recorded[controller]
+
+    return record
+
+
 @pytest.mark.parametrize("controller", ["admittance", "hybrid"])
-def test_the_hand_episode_replayed_without_its_hands_is_the_same_episode(controller):
+def test_the_hand_episode_replayed_without_its_hands_is_the_same_episode(controller, recorded_hand_episodes):
     """The hand benchmark's reference (bench.testing.hand_replay): the recorded forces and contacts replayed, no hand
     computed, give every other column, so the hand period's time over the replay's is the hand's cost. To rounding:
     PyBullet's forward-kinematics query, which the hand makes every period and the replay does not, touches the
     simulation's state in its last bits (`hybrid` queries the frames for its model terms anyway: bit for bit)."""
     scenario = load_scenario(HAND_DIR / "hand_tip_left_firm.yaml")
-    recording, trace = record_hand_episode(scenario, controller)
+    recording, trace, _ = recorded_hand_episodes(controller)
     made = controllers.make(controller, scenario.robot, None, scenario.sensor_profiles)
     with Episode(scenario, made, seed=0, task_class=replay_task(recording)) as episode:
         episode.run()
@@ -364,18 +383,15 @@ def test_the_hand_episode_replayed_without_its_hands_is_the_same_episode(control
     assert np.all(np.isnan(replayed["hand0_disp_m"]))  # the replay computed no hand
 
 
-def test_the_hand_floor_queries_the_frames_as_the_hands_do(monkeypatch):
+def test_the_hand_floor_queries_the_frames_as_the_hands_do(monkeypatch, recorded_hand_episodes):
     """The hand's floor (the replay with the hand's frame query, bench.testing.hand_replay) queries the frames as
     often as the hands did, and in their periods: `admittance` queries none of its own, and PyBullet's query
     touches the simulation's last bits, so its replay now gives the hand episode's other columns bit for bit."""
-    import pybullet
-
     queries = []
     query = pybullet.getLinkStates
     monkeypatch.setattr(pybullet, "getLinkStates", lambda *a, **k: queries.append(1) or query(*a, **k))
     scenario = load_scenario(HAND_DIR / "hand_tip_left_firm.yaml")
-    recording, trace = record_hand_episode(scenario, "admittance")
-    by_the_hands, queries[:] = len(queries), []
+    recording, trace, by_the_hands = recorded_hand_episodes("admittance")
     made = controllers.make("admittance", scenario.robot, None, scenario.sensor_profiles)
     with Episode(scenario, made, seed=0, task_class=replay_task(recording, frame_query=True)) as episode:
         episode.run()

@@ -96,6 +96,8 @@ class ControlPeriodBench:
     when one runs out)."""
 
     def __init__(self, controller: str, *, hand: bool = False, replay: bool = False, frame_query: bool = False):
+        if frame_query and not replay:
+            raise ValueError("frame_query adds the hands' frame query to a replay: it needs replay=True")
         self.scenario = bench_scenario(hand=hand or replay)
         self.controller_name = controller
         prepare_for(self.scenario, controllers.get(controller))  # e.g. the skin model, outside the timing
