@@ -181,7 +181,7 @@ class PushTask(Task):
 
     def observe(self, k: int, t: float, state: JointStates) -> Observation:
         if self.hands:
-            self._drive_hands(k, t, state)
+            self._drive_hands(k, state)
         tau_meas = self._tau_meas = None
         if self.torque_sensor is not None:
             raw = self.world.joint_torque_stimulus_floats(state.q_list, state.applied_torque_list)
@@ -202,7 +202,7 @@ class PushTask(Task):
             taxel_frame, taxel_new, taxel_cells, dynamics,
         )  # fmt: skip
 
-    def _drive_hands(self, k: int, t: float, state: JointStates) -> None:
+    def _drive_hands(self, k: int, state: JointStates) -> None:
         """Each acting hand's force for period k, from its contact point's state now, held over the period's
         steps along the hand's world direction d0."""
         contacts, qdot, first_step = self.contacts, state.qdot_list, k * self.substeps

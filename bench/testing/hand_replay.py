@@ -36,8 +36,8 @@ class RecordingHandTask(PushTask):
         super().__init__(scenario, controller, **kwargs)
         self.contacts_by_period: list[list] = [list(self.contacts) for _ in range(self.n_samples)]
 
-    def _drive_hands(self, k: int, t: float, state: JointStates) -> None:
-        super()._drive_hands(k, t, state)
+    def _drive_hands(self, k: int, state: JointStates) -> None:
+        super()._drive_hands(k, state)
         self.contacts_by_period[k] = list(self.contacts)
 
 
@@ -53,7 +53,7 @@ class ReplayedHandTask(PushTask):
         for i, hand in self.hands.items():  # the truth's link-frame directions, as the hands turned them
             hand.directions = [self._contacts_by_period[k][i].direction_list for k in self._periods[i]]
 
-    def _drive_hands(self, k: int, t: float, state: JointStates) -> None:
+    def _drive_hands(self, k: int, state: JointStates) -> None:
         self.contacts = self._contacts_by_period[k]  # a scripted push's contact, one per period
 
 
@@ -63,8 +63,8 @@ class FrameQueryingReplayedHandTask(ReplayedHandTask):
     the hand's floor: a position controller's period makes no frame query of its own, so its hands pay for this
     one; a torque controller's model terms share it (World.dynamics)."""
 
-    def _drive_hands(self, k: int, t: float, state: JointStates) -> None:
-        super()._drive_hands(k, t, state)
+    def _drive_hands(self, k: int, state: JointStates) -> None:
+        super()._drive_hands(k, state)
         if self._acting_hands[k]:
             self.world.frame_query()
 
