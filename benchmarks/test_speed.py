@@ -146,10 +146,11 @@ def test_forward_frame_saturated(benchmark, path):
     kept (consecutive frames of a push: the same inputs, or the same elements at a new pressure each frame), the
     first frame after an episode's setup built them (EITSkin.prepare; the loop's worst frame) or rebuilt every
     call (a set no setup foresaw), and the exact update as the same-run baseline (budget 0.2 ms for the loop's)."""
-    solver, elements, conductivity = _saturated_three_40mm()
     if path == "fast-prepared":
         _first_frame_after_setup(benchmark)
-    elif path == "exact":
+        return
+    solver, elements, conductivity = _saturated_three_40mm()
+    if path == "exact":
         benchmark(solver.delta_v_exact, elements, conductivity)
     elif path == "fast-cold":
 
