@@ -48,17 +48,6 @@ def test_hand_period(benchmark, controller):
 
 
 @pytest.mark.parametrize("controller", ["admittance", "hybrid"])
-def test_hand_floor(benchmark, controller):
-    """The hand's floor: the replay with the one frame query a hand makes each period (its contact point's place),
-    each round paired with a round of the replay alone: what the engine must do for a hand, beside its bound."""
-    with (
-        ControlPeriodBench(controller, replay=True, frame_query=True) as floor,
-        ControlPeriodBench(controller, replay=True) as replay,
-    ):
-        PairedRounds(floor.period, replay.period).run(benchmark)
-
-
-@pytest.mark.parametrize("controller", ["admittance", "hybrid"])
 def test_hand_replay_period(benchmark, controller):
     """The hand's reference: the same hand episode's forces and contacts replayed, no hand computed (the same
     physics bit for bit; bench.testing.hand_replay), so the hand period over it is the hand's own cost."""

@@ -86,10 +86,9 @@ def shipped_suite(tmp_path_factory) -> tuple[subprocess.CompletedProcess, Path]:
     return proc, out
 
 
-# Fixtures that run suites or episodes (seconds each): under pytest-xdist (`-n 2 --dist loadgroup`) every test that
-# uses one goes to one worker, so that the fixture runs once, not once per worker (test_compare's `results` ran
-# twice: 7 s).
-SHARED_RUN_FIXTURES = ("shipped_suite", "results", "recorded_hand_episodes")
+# Fixtures that run suites (seconds each): under pytest-xdist (`-n 2 --dist loadgroup`) every test that uses one
+# goes to one worker, so that the fixture runs once, not once per worker (test_compare's `results` ran twice: 7 s).
+SHARED_RUN_FIXTURES = ("shipped_suite", "results")
 
 
 def pytest_collection_modifyitems(config, items):

@@ -18,7 +18,9 @@ from bench.execution.suite import load_scenario
 from bench.scoring.hand import hand_metrics, human_impulse_ns, human_work_j, time_to_target_s
 from bench.scoring.push import PushWindow, push_metrics
 from bench.sim.trace import Trace
+from bench.sim.world import World
 from bench.spec.hand import HAND_DAMPING_NS_M, HAND_STIFFNESS_N_M, hand_force_n, minimum_jerk
+from bench.spec.robot import load_robot
 from bench.testing.hand_replay import record_hand_episode, replay_task
 from tests.conftest import SCENARIOS, exit_code
 from tests.test_kinematics import read_part_way
@@ -342,33 +344,13 @@ def test_compare_flags_a_hand_that_no_longer_gets_there(tmp_path, capsys):
     assert code == 0
 
 
-@pytest.fixture(scope="module")
-def recorded_hand_episodes():
-    """controller -> (the hand_tip_left_firm episode's recording, its trace, the frame queries it made): each
-    recorded once, for the replay and the floor tests alike."""
-    recorded = {}
-
-    def record(controller: str):
-        if controller not in recorded:
-            queries = []
-            query = pybullet.getLinkStates
-            with pytest.MonkeyPatch.context() as patch:
-                patch.setattr(pybullet, "getLinkStates", lambda *a, **k: queries.append(1) or query(*a, **k))
-                recording, trace = record_hand_episode(load_scenario(HAND_DIR / "hand_tip_left_firm.yaml"), controller)
-            recorded[controller] = recording, trace, len(queries)
-        return recorded[controller]
-
-    return record
-
-
 @pytest.mark.parametrize("controller", ["admittance", "hybrid"])
-def test_the_hand_episode_replayed_without_its_hands_is_the_same_episode(controller, recorded_hand_episodes):
+def test_the_hand_episode_replayed_without_its_hands_is_the_same_episode(controller):
     """The hand benchmark's reference (bench.testing.hand_replay): the recorded forces and contacts replayed, no hand
-    computed, give every other column, so the hand period's time over the replay's is the hand's cost. To rounding:
-    PyBullet's forward-kinematics query, which the hand makes every period and the replay does not, touches the
-    simulation's state in its last bits (`hybrid` queries the frames for its model terms anyway: bit for bit)."""
+    computed, give every other column bit for bit (the hands ask PyBullet nothing: bench.episode.hand_kernel), so
+    the hand period's time over the replay's is the hand's cost."""
     scenario = load_scenario(HAND_DIR / "hand_tip_left_firm.yaml")
-    recording, trace, _ = recorded_hand_episodes(controller)
+    recording, trace = record_hand_episode(scenario, controller)
     made = controllers.make(controller, scenario.robot, None, scenario.sensor_profiles)
     with Episode(scenario, made, seed=0, task_class=replay_task(recording)) as episode:
         episode.run()
@@ -376,32 +358,88 @@ def test_the_hand_episode_replayed_without_its_hands_is_the_same_episode(control
     assert np.ptp(trace["q1"]) > 0.05  # the arm moves
     for name in trace.columns:
         if not name.startswith("hand"):
-            if controller == "hybrid":
-                np.testing.assert_array_equal(replayed[name], trace[name], err_msg=name)
-            else:
-                np.testing.assert_allclose(replayed[name], trace[name], rtol=1e-9, atol=1e-12, err_msg=name)
+            np.testing.assert_array_equal(replayed[name], trace[name], err_msg=name)
     assert np.all(np.isnan(replayed["hand0_disp_m"]))  # the replay computed no hand
 
 
-def test_the_hand_floor_queries_the_frames_as_the_hands_do(monkeypatch, recorded_hand_episodes):
-    """The hand's floor (the replay with the hand's frame query, bench.testing.hand_replay) queries the frames as
-    often as the hands did, and in their periods: `admittance` queries none of its own, and PyBullet's query
-    touches the simulation's last bits, so its replay now gives the hand episode's other columns bit for bit."""
-    queries = []
-    query = pybullet.getLinkStates
-    monkeypatch.setattr(pybullet, "getLinkStates", lambda *a, **k: queries.append(1) or query(*a, **k))
-    scenario = load_scenario(HAND_DIR / "hand_tip_left_firm.yaml")
-    recording, trace, by_the_hands = recorded_hand_episodes("admittance")
-    made = controllers.make("admittance", scenario.robot, None, scenario.sensor_profiles)
-    with Episode(scenario, made, seed=0, task_class=replay_task(recording, frame_query=True)) as episode:
-        episode.run()
-        replayed = episode.trace
-    assert len(queries) == by_the_hands > 100  # one a period of the hand's (and the setup's, alike)
-    assert np.ptp(trace["q1"]) > 0.05
-    for name in trace.columns:
-        if not name.startswith("hand"):
-            np.testing.assert_array_equal(replayed[name], trace[name], err_msg=name)
-    assert np.all(np.isnan(replayed["hand0_disp_m"]))  # still no hand computed
+LAW = {"stiffness_n_m": HAND_STIFFNESS_N_M, "damping_ns_m": HAND_DAMPING_NS_M, "strength_n": 40.0}
+
+
+def _hand_chain(world, q_start):
+    """A hand's chain on an oblique push (shear and tilt) at 80% of the link, p0 and d0 caught at q_start."""
+    from bench.episode.hand_kernel import HandChain
+
+    contact = world.contact_geometry(0.8 * world.robot.link_length_m, 60.0, shear_deg=10.0, tilt_deg=15.0)
+    return HandChain(world.kinematics, contact.point_list, contact.direction_list, q_start, **LAW), contact
+
+
+@pytest.mark.parametrize("robot_name", ["jaco2dof", "wangli2link"])
+def test_the_hand_kernel_places_moves_and_turns_the_contact_point_as_the_chain_does(robot_name):
+    """The compiled hand period (bench.episode.hand_kernel) against the chain's numpy frames (held to PyBullet's in
+    test_kinematics): p0 and d0, the displacement along d0 and d0 in the link frame at random poses, the speed
+    along d0 against a central difference of the displacement along the joint speeds, and the force as the law."""
+    from bench.episode.hand_kernel import COMPILED
+
+    assert COMPILED  # numba is a dependency: the compiled path is the one that runs
+    rng = np.random.default_rng(5)
+    with World(load_robot(robot_name)) as world:
+        dof = world.robot.dof
+        q_start = tuple(rng.uniform(-1.0, 1.0, dof).tolist())
+        chain, contact = _hand_chain(world, q_start)
+        start = world.kinematics.frames(np.array([q_start]))
+        p0 = start.link_origin[0] + start.link_rotation[0] @ contact.point_local
+        d0 = start.link_rotation[0] @ contact.direction_local
+        np.testing.assert_allclose(chain.origin_m, p0, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(chain.direction, d0, rtol=0, atol=1e-12)
+        assert chain.period(q_start, (0.0,) * dof, 0.0, 0.0)[1] == 0.0  # at its first pose: no displacement
+        h = 1e-6
+        for _ in range(30):
+            q, qd = rng.uniform(-2.5, 2.5, dof), rng.uniform(-2.0, 2.0, dof)
+            target, target_speed = rng.uniform(-0.05, 0.2), rng.uniform(-0.2, 0.2)
+            force, displacement, speed, *local = chain.period(tuple(q), tuple(qd), target, target_speed)
+            frames = world.kinematics.frames(q[None])
+            point = frames.link_origin[0] + frames.link_rotation[0] @ contact.point_local
+            assert displacement == pytest.approx((point - p0) @ d0, abs=1e-12)
+            np.testing.assert_allclose(local, frames.link_rotation[0].T @ d0, rtol=0, atol=1e-12)
+            ahead = chain.period(tuple(q + h * qd), tuple(qd), 0.0, 0.0)[1]
+            behind = chain.period(tuple(q - h * qd), tuple(qd), 0.0, 0.0)[1]
+            assert speed == pytest.approx((ahead - behind) / (2 * h), abs=1e-8)
+            assert force == hand_force_n(target, target_speed, displacement, speed, **LAW)  # the law, bit for bit
+
+
+_FALLBACK = """
+import sys
+sys.modules["numba"] = None  # no numba: the fallback, the same functions interpreted
+import json
+import numpy as np
+from bench.episode import hand_kernel
+from bench.sim.world import World
+from bench.spec.robot import load_robot
+from tests.test_hand import _hand_chain, _kernel_outputs
+assert not hand_kernel.COMPILED
+print(json.dumps(_kernel_outputs()))
+"""
+
+
+def _kernel_outputs() -> list[list[str]]:
+    """p0, d0 and the hand periods of a fixed set of states, as hex floats (bit for bit)."""
+    rng = np.random.default_rng(11)
+    with World(load_robot("jaco2dof")) as world:
+        chain, _ = _hand_chain(world, (0.3, -0.4))
+        rows = [[float(x).hex() for x in (*chain.origin_m, *chain.direction)]]
+        for _ in range(20):
+            q, qd = tuple(rng.uniform(-2.5, 2.5, 2).tolist()), tuple(rng.uniform(-2.0, 2.0, 2).tolist())
+            rows.append([float(x).hex() for x in chain.period(q, qd, float(rng.uniform(0, 0.2)), 0.05)])
+    return rows
+
+
+def test_the_hand_kernel_without_numba_gives_the_same_bits():
+    """The fallback (the same functions interpreted, when numba cannot be imported) gives the compiled kernel's
+    values bit for bit: no fused multiply-adds, the same operations in the same order."""
+    fallback = subprocess.run(
+        [sys.executable, "-c", _FALLBACK], capture_output=True, text=True, check=True, cwd=SCENARIOS.parent
+    )
+    assert json.loads(fallback.stdout.strip().splitlines()[-1]) == _kernel_outputs()
 
 
 def test_the_hands_columns_are_in_a_trace_read_mid_episode():

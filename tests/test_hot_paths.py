@@ -346,9 +346,13 @@ def test_a_command_of_another_shape_or_type_is_rejected(values):
 
 
 def test_a_hands_contact_point_velocity_and_direction_against_pybullet():
-    """World.contact_in_world: the point and direction from the link's pose; World.hand_contact: the displacement
-    and speed along a world direction, the speed that of a finite difference of the point over the joints' motion
-    (along each axis, so the whole velocity), and the turned contact applies the direction."""
+    """The hand's period (bench.episode.hand_kernel) against PyBullet's own frames: p0 and d0 from the link's pose,
+    the speed along each world axis that of a finite difference of PyBullet's contact point over the joints' motion
+    (so the whole velocity), and d0's link-frame direction turned back by PyBullet's rotation (to its single
+    precision)."""
+    from bench.episode.hand_kernel import HandChain
+
+    law = {"stiffness_n_m": 400.0, "damping_ns_m": 15.0, "strength_n": 40.0}
     with World(load_robot("jaco2dof")) as world:
         contact = world.contact_geometry(0.35, 90.0, 10.0, 5.0)
         q, qdot, h = np.array([0.4, -0.7]), [0.3, -0.2], 1e-3  # the poses carry ~1e-8 m of noise
@@ -360,23 +364,19 @@ def test_a_hands_contact_point_velocity_and_direction_against_pybullet():
             return origin + rotation @ contact.point_local
 
         numeric = (point_at(q + h * np.array(qdot)) - point_at(q - h * np.array(qdot))) / (2 * h)
-        world.physics.reset_joints(q)
-        state = world.joint_states()
-        point, direction = world.contact_in_world(contact)
-        origin, rotation = world.link_pose()
-        np.testing.assert_allclose(point, origin + rotation @ contact.point_local, atol=1e-15)
-        np.testing.assert_allclose(direction, rotation @ contact.direction_local, atol=1e-15)
-        assert world.hand_contact(contact, qdot, point, direction)[0] == 0.0  # at p0 itself
-        p0 = [point[0] - 0.01, point[1] + 0.02, point[2]]
+        point = point_at(q)
+        _, rotation = world.link_pose()
+        chain = HandChain(world.kinematics, contact.point_list, contact.direction_list, tuple(q.tolist()), **law)
+        np.testing.assert_allclose(chain.origin_m, point, rtol=0, atol=1e-6)
+        np.testing.assert_allclose(chain.direction, rotation @ contact.direction_local, rtol=0, atol=1e-6)
         velocity = []
-        for axis in np.eye(3).tolist():
-            displacement, speed, turned = world.hand_contact(contact, qdot, p0, axis)
-            assert displacement == pytest.approx((np.array(point) - p0) @ axis, abs=1e-15)
-            np.testing.assert_allclose(rotation @ turned.direction_local, axis, atol=1e-7)  # R^T d turned back
-            assert turned.point_list == contact.point_list
+        for axis in np.eye(3):
+            axis_chain = HandChain(world.kinematics, contact.point_list, rotation.T @ axis, tuple(q.tolist()), **law)
+            _, displacement, speed, *turned = axis_chain.period(tuple(q.tolist()), tuple(qdot), 0.0, 0.0)
+            assert displacement == 0.0  # at p0 itself
+            np.testing.assert_allclose(rotation @ np.array(turned), axis, atol=1e-6)  # R^T d turned back
             velocity.append(speed)
         np.testing.assert_allclose(velocity, numeric, rtol=1e-3)
-        assert state.q_list == [0.4, -0.7]
 
 
 # -- the skin's frame ----------------------------------------------------------------------------------------------

@@ -151,33 +151,27 @@ def test_paired_ratios_are_judged_in_place_of_the_medians_ratio():
     )
 
 
-def test_the_hand_floor_is_shown_over_the_replay_and_the_hand_above_it():
-    """The hand's floor (the replay with the hand's frame query) is reported over the replay, without a bound, and
-    the hand period's line says how far above it the hand is: a difference of two ratios over the same replay."""
-    results = {"benchmarks": [
-        _paired("test_hand_floor[admittance]", 61.2, 1.13, 54.2),
-        _paired("test_hand_period[admittance]", 63.4, 1.17, 54.2),
-    ]}  # fmt: skip
+def test_the_hand_period_is_judged_over_its_replay():
+    """A hand period's line is its ratio over the same episode replayed (paired, else of the two medians), judged
+    against the hand's bound, with its ratio over the scripted period beside it when that was measured."""
+    results = {"benchmarks": [_paired("test_hand_period[admittance]", 63.4, 1.12, 56.6)]}
     text, ok = ratio_report(results)
     lines = dict(line.split(": ", 1) for line in text.splitlines())
-    assert lines["test_hand_floor[admittance]"] == (
-        "61.2 us a period, 1.13x its replay, paired (the hand's floor: the replay and the hand's frame query)"
-    )
-    assert lines["test_hand_period[admittance]"] == (
-        "63.4 us a period, 1.17x its replay, paired (bound 1.1) FAIL; 2.2 us above its floor (0.04x of the replay)"
-    )
-    assert ok is False  # the floor itself is never judged, the hand is
-    results["benchmarks"][1]["extra_info"]["paired_ratio"] = 1.09
+    assert lines["test_hand_period[admittance]"] == "63.4 us a period, 1.12x its replay, paired (bound 1.1) FAIL"
+    assert ok is False
+    results["benchmarks"][0]["extra_info"]["paired_ratio"] = 1.06
     assert ratio_report(results)[1] is True
-    unpaired = bench_json({"test_hand_floor[admittance]": 61.2 * PERIODS_PER_ROUND})  # a period, never "absolute"
-    lines = dict(line.split(": ", 1) for line in ratio_report(unpaired)[0].splitlines())
-    assert lines["test_hand_floor[admittance]"] == (
-        "61.2 us a period (the hand's floor: the replay and the hand's frame query; no replay in these results: no"
-        " ratio)"
+    unpaired = bench_json(
+        {
+            "test_hand_period[admittance]": 63.4 * PERIODS_PER_ROUND,
+            "test_hand_replay_period[admittance]": 54.0 * PERIODS_PER_ROUND,
+            "test_control_period[admittance]": 50.0 * PERIODS_PER_ROUND,
+        }
     )
-    replay = bench_json({"test_hand_replay_period[admittance]": 54.0 * PERIODS_PER_ROUND})
-    unpaired["benchmarks"] += replay["benchmarks"]
-    assert "61.2 us a period, 1.13x its replay, of medians" in ratio_report(unpaired)[0]
+    lines = dict(line.split(": ", 1) for line in ratio_report(unpaired)[0].splitlines())
+    assert lines["test_hand_period[admittance]"] == (
+        "63.4 us a period, 1.17x its replay, of medians (bound 1.1) FAIL; 1.27x the scripted push's period, of medians"
+    )
 
 
 class _Benchmark:

@@ -25,7 +25,7 @@ from bench.sim.interface import Command, Observation, floats_of
 from bench.sim.kinematics import ChainFrames, push_truth
 from bench.sim.physics import JointStates
 from bench.sim.trace import Trace, push_trace_columns
-from bench.sim.world import World
+from bench.sim.world import ContactGeometry, World
 from bench.spec.pushes import force_magnitude
 from bench.util.constants import PHYSICS_RATE_HZ, SATURATED_SAMPLES, SATURATION_SHARE
 
@@ -204,14 +204,17 @@ class PushTask(Task):
 
     def _drive_hands(self, k: int, state: JointStates) -> None:
         """Each acting hand's force for period k, from its contact point's state now, held over the period's
-        steps along the hand's world direction d0."""
-        contacts, qdot, first_step = self.contacts, state.qdot_list, k * self.substeps
+        steps along the hand's world direction d0 (its link-frame direction turned to the pose now)."""
+        contacts, first_step = self.contacts, k * self.substeps
+        q, qdot = tuple(state.q_list), tuple(state.qdot_list)
         for i, hand in self._acting_hands[k]:
-            if hand.direction is None:  # p0 and d0: the contact point and its direction at the hand's first sample
-                hand.origin_m, hand.direction = self.world.contact_in_world(contacts[i])
-            displacement, speed, contacts[i] = self.world.hand_contact(contacts[i], qdot, hand.origin_m, hand.direction)
-            hand.directions.append(contacts[i].direction_list)  # the link-frame direction of d0 this period
-            self.pushes[i].hold(first_step, self.substeps, hand.sample(k, displacement, speed).force_n)
+            contact = contacts[i]
+            if hand.chain is None:  # p0 and d0: the contact point and its direction at the hand's first sample
+                hand.start(self.world.kinematics, contact.point_list, contact.direction_list, q)
+            force, direction = hand.sample(k, q, qdot)
+            contacts[i] = ContactGeometry(contact.point_local, contact.point_from_com, direction, contact.point_list)
+            hand.directions.append(direction)  # the link-frame direction of d0 this period
+            self.pushes[i].hold(first_step, self.substeps, force)
 
     def _patches_at(self, k: int) -> list[Patch]:
         """The contact patches on the skin-covered section of the pushes acting at sample k (seen by the EIT

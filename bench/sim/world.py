@@ -7,7 +7,6 @@ the side the hand comes from. Ground truth (world force, contact point, joint to
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from typing import NamedTuple
 
 import numpy as np
@@ -151,37 +150,6 @@ class World:
             self._frames_now = (origins, axes, states[link][4], rotations[link])
         return self._frames_now
 
-    def frame_query(self) -> None:
-        """The frames of the current pose queried (one batched query, kept for the pose as a hand's are), their
-        values unused: what a hand's period must ask of the engine (the hand's floor, bench.testing.hand_replay)."""
-        self._frames()
-
-    def contact_in_world(self, contact: ContactGeometry) -> tuple[list[float], list[float]]:
-        """(the contact point, the push's force direction), world, at the current pose (a hand's p0 and d0)."""
-        _, _, link_origin, rows = self._frames()
-        return list(_on_link(link_origin, rows, contact.point_list)), rotate(rows, contact.direction_list)
-
-    def hand_contact(
-        self, contact: ContactGeometry, qdot_rad_s: list[float], origin: list[float], direction: list[float]
-    ) -> tuple[float, float, ContactGeometry]:
-        """A hand's period from the frames of the current pose: (the contact point's displacement from `origin`
-        along the world unit vector `direction`, its speed along it, the contact turned to apply `direction`).
-        A point on the link moves at sum_j qd_j a_j x (p - o_j) over the (revolute) joints; the turned contact
-        carries R^T d as its link-frame direction."""
-        origins, axes, link_origin, rows = self._frames()
-        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rows
-        px, py, pz = _on_link(link_origin, rows, contact.point_list)  # as contact_in_world's p0, bit for bit
-        vx = vy = vz = 0.0
-        for qd, (jx, jy, jz), (ax, ay, az) in zip(qdot_rad_s, origins, axes, strict=True):
-            rx, ry, rz = px - jx, py - jy, pz - jz
-            vx += qd * (ay * rz - az * ry)
-            vy += qd * (az * rx - ax * rz)
-            vz += qd * (ax * ry - ay * rx)
-        (dx, dy, dz), (ox, oy, oz) = direction, origin
-        local = [r00 * dx + r10 * dy + r20 * dz, r01 * dx + r11 * dy + r21 * dz, r02 * dx + r12 * dy + r22 * dz]
-        turned = ContactGeometry(contact.point_local, contact.point_from_com, local, contact.point_list)
-        return (px - ox) * dx + (py - oy) * dy + (pz - oz) * dz, vx * dx + vy * dy + vz * dz, turned
-
     def link_pose(self, link: int | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(origin, rotation) of a link's URDF frame in the world (default: the pushed link)."""
         ((position, quaternion),) = self.physics.link_poses([self.link if link is None else link])
@@ -280,15 +248,6 @@ class World:
             if torques is not None:
                 set_torques(forces=torques)
             step()
-
-
-def _on_link(
-    link_origin: Sequence[float], rows: Sequence[Sequence[float]], point_local: Sequence[float]
-) -> tuple[float, float, float]:
-    """A point given in the link frame, in the world: o + R p (plain floats: a per-period path of the hands)."""
-    (lx, ly, lz), (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = link_origin, *rows
-    cx, cy, cz = point_local
-    return lx + r00 * cx + r01 * cy + r02 * cz, ly + r10 * cx + r11 * cy + r12 * cz, lz + r20 * cx + r21 * cy + r22 * cz
 
 
 def _rotation_rows(q: tuple[float, float, float, float]) -> tuple[tuple[float, float, float], ...]:

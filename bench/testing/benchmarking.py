@@ -66,7 +66,6 @@ BENCH_DURATION_S = 60.0
 
 HAND_PERIOD_TEST = "test_hand_period"  # the same periods with hand pushes: at most HAND_BOUND more
 HAND_REPLAY_TEST = "test_hand_replay_period"  # ... than the same hand episode replayed, no hand computed
-HAND_FLOOR_TEST = "test_hand_floor"  # the replay with the hand's frame query: what the engine must do for a hand
 HAND_BOUND = 1.10
 
 
@@ -95,16 +94,13 @@ class ControlPeriodBench:
     """One control period of the real episode loop per call, through its public stepping API (a fresh episode
     when one runs out)."""
 
-    def __init__(self, controller: str, *, hand: bool = False, replay: bool = False, frame_query: bool = False):
-        if frame_query and not replay:
-            raise ValueError("frame_query adds the hands' frame query to a replay: it needs replay=True")
+    def __init__(self, controller: str, *, hand: bool = False, replay: bool = False):
         self.scenario = bench_scenario(hand=hand or replay)
         self.controller_name = controller
         prepare_for(self.scenario, controllers.get(controller))  # e.g. the skin model, outside the timing
         # with `replay`, the hand episode's forces and contacts replayed, no hand computed (bench.testing.hand_replay);
-        # with `frame_query` too, each acting hand's frame query made and its result unused (the hand's floor)
         recording = _hand_recording(controller) if replay else None
-        self._task_class = None if recording is None else replay_task(recording, frame_query=frame_query)
+        self._task_class = None if recording is None else replay_task(recording)
         self._new_episode()
         gc.freeze()  # what setup imported and built is not the period's: full collections leave it alone
 
@@ -282,18 +278,6 @@ def _hand_replay(name: str, median: float, run: _Run):
     return _period_only(name, median, run, "the hand episode replayed, no hand computed")
 
 
-def _hand_floor(name: str, median: float, run: _Run):
-    """The hand's floor over its replay: the frame query a hand must make, with no law, sample or hold."""
-    if not name.startswith(HAND_FLOOR_TEST):
-        return None
-    note = "the hand's floor: the replay and the hand's frame query"
-    replayed = run.medians.get(name.replace(HAND_FLOOR_TEST, HAND_REPLAY_TEST, 1))
-    if replayed is None and not run.paired(name):
-        return _period_only(name, median, run, f"{note}; no replay in these results: no ratio")
-    ratio, how = run.ratio(name, median, replayed)
-    return f"{name}: {run.per_period_us(median):.1f} us a period, {ratio:.2f}x its replay, {how} ({note})", None
-
-
 def _hand_period(name: str, median: float, run: _Run):
     """A hand period over its replay (the hand's own cost), and over the scripted period for reference."""
     replayed = run.medians.get(name.replace(HAND_PERIOD_TEST, HAND_REPLAY_TEST, 1))
@@ -303,9 +287,6 @@ def _hand_period(name: str, median: float, run: _Run):
     ok = ratio <= HAND_BOUND
     line = f"{name}: {run.per_period_us(median):.1f} us a period, {ratio:.2f}x its replay, {how}"
     line += f" (bound {HAND_BOUND:g}) {_verdict(ok)}"
-    above_floor = run.paired_above(name, name.replace(HAND_PERIOD_TEST, HAND_FLOOR_TEST, 1))
-    if above_floor is not None:  # both over the replay's rounds: the hand above its floor
-        line += f"; {above_floor[1]:.1f} us above its floor ({above_floor[0]:.2f}x of the replay)"
     scripted = run.medians.get(name.replace(HAND_PERIOD_TEST, PERIOD_TEST, 1))
     if scripted is not None:  # other physics: the arm moves otherwise under scripted pushes
         line += f"; {median / scripted:.2f}x the scripted push's period, of medians"
@@ -374,7 +355,6 @@ JUDGES: tuple[Judge, ...] = (
     _measured,
     _speed_up,
     _hand_replay,
-    _hand_floor,
     _hand_period,
     _without_baseline,
     _floor,

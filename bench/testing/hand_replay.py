@@ -4,8 +4,7 @@ A hand's force follows the arm, so a scripted push of the same peak moves the ar
 not the same work for the engine. Replaying a recorded hand episode gives the reference: its forces and each
 period's turned contacts applied as a scripted push's are (laid out before the episode), no hand law, sample or
 trace columns computed. The replay's physics, sensors and controller run as the hand's did (a test checks the two
-traces: bit for bit where the controller queries the frames itself, to rounding where only the hand did, as
-PyBullet's forward-kinematics query touches the simulation's last bits), so the hand period's time over the
+traces bit for bit: the hands ask PyBullet nothing, bench.episode.hand_kernel), so the hand period's time over the
 replay's is the hand's own cost.
 """
 
@@ -57,18 +56,6 @@ class ReplayedHandTask(PushTask):
         self.contacts = self._contacts_by_period[k]  # a scripted push's contact, one per period
 
 
-class FrameQueryingReplayedHandTask(ReplayedHandTask):
-    """The replay plus what the engine must do for a hand each period: the frame query (one PyBullet
-    getLinkStates, kept for the pose) that places its contact point, its values unused. Over the replay, this is
-    the hand's floor: a position controller's period makes no frame query of its own, so its hands pay for this
-    one; a torque controller's model terms share it (World.dynamics)."""
-
-    def _drive_hands(self, k: int, state: JointStates) -> None:
-        super()._drive_hands(k, state)
-        if self._acting_hands[k]:
-            self.world.frame_query()
-
-
 def record_hand_episode(
     scenario: LoadedScenario, controller_name: str, *, seed: int = 0
 ) -> tuple[HandRecording, Trace]:
@@ -80,7 +67,6 @@ def record_hand_episode(
         return HandRecording(task.pushes, task.contacts_by_period), episode.trace
 
 
-def replay_task(recording: HandRecording, *, frame_query: bool = False) -> type[ReplayedHandTask]:
-    """The task class an Episode takes to replay `recording` (with `frame_query`, the hand's frame query too)."""
-    base = FrameQueryingReplayedHandTask if frame_query else ReplayedHandTask
-    return type(base.__name__, (base,), {"recording": recording})
+def replay_task(recording: HandRecording) -> type[ReplayedHandTask]:
+    """The task class an Episode takes to replay `recording`."""
+    return type(ReplayedHandTask.__name__, (ReplayedHandTask,), {"recording": recording})
