@@ -37,93 +37,77 @@ def _compiled(function):
     return function if njit is None else njit(cache=True)(function)
 
 
+def _times(m, x, y, z):
+    """M (x, y, z), M a 3 x 3 matrix as its rows in one 9-tuple."""
+    return m[0] * x + m[1] * y + m[2] * z, m[3] * x + m[4] * y + m[5] * z, m[6] * x + m[7] * y + m[8] * z
+
+
+_times = _compiled(_times)
+
+
+def _transposed(m):
+    """M^T of a 3 x 3 matrix as its rows in a 9-tuple."""
+    return m[0], m[3], m[6], m[1], m[4], m[7], m[2], m[5], m[8]
+
+
+_transposed = _compiled(_transposed)
+
+
+def _product(a, b):
+    """A B, both 3 x 3 matrices as their rows in 9-tuples: row i is B^T a_i."""
+    bt = _transposed(b)
+    return _times(bt, a[0], a[1], a[2]) + _times(bt, a[3], a[4], a[5]) + _times(bt, a[6], a[7], a[8])
+
+
+_product = _compiled(_product)
+
+
 def _link_frame(q, c, origins, axes):
-    """The link's origin and rotation rows (12 floats) at the joint angles q; each joint's origin and axis at q
-    written into `origins` and `axes` (3 dof each). E_j(x) = Rot(a_j, q_j - q0_j) (x - o_j) + o_j, composed base
-    to tip (M, t: the map of the joints so far)."""
+    """The link's origin (3 floats) and rotation rows (a 9-tuple) at the joint angles q; each joint's origin and
+    axis at q written into `origins` and `axes` (3 dof each). E_j(x) = Rot(a_j, q_j - q0_j) (x - o_j) + o_j,
+    composed base to tip (m, t: the map of the joints so far)."""
     dof = len(q)
-    i_axes, i_origins = dof, 4 * dof
-    i_link = 7 * dof
-    m00, m01, m02, m10, m11, m12, m20, m21, m22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
+    i_axes, i_origins, i_link = dof, 4 * dof, 7 * dof
+    m = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
     tx, ty, tz = 0.0, 0.0, 0.0
     for j in range(dof):
         kx, ky, kz = c[i_axes + 3 * j], c[i_axes + 3 * j + 1], c[i_axes + 3 * j + 2]
         px, py, pz = c[i_origins + 3 * j], c[i_origins + 3 * j + 1], c[i_origins + 3 * j + 2]
-        origins[3 * j] = m00 * px + m01 * py + m02 * pz + tx
-        origins[3 * j + 1] = m10 * px + m11 * py + m12 * pz + ty
-        origins[3 * j + 2] = m20 * px + m21 * py + m22 * pz + tz
-        axes[3 * j] = m00 * kx + m01 * ky + m02 * kz
-        axes[3 * j + 1] = m10 * kx + m11 * ky + m12 * kz
-        axes[3 * j + 2] = m20 * kx + m21 * ky + m22 * kz
+        ox, oy, oz = _times(m, px, py, pz)
+        origins[3 * j], origins[3 * j + 1], origins[3 * j + 2] = ox + tx, oy + ty, oz + tz
+        axes[3 * j], axes[3 * j + 1], axes[3 * j + 2] = _times(m, kx, ky, kz)
         turn = q[j] - c[j]
         s, co = math.sin(turn), math.cos(turn)
         c1 = 1.0 - co
-        r00, r01, r02 = co + kx * kx * c1, kx * ky * c1 - kz * s, kx * kz * c1 + ky * s  # Rodrigues
-        r10, r11, r12 = ky * kx * c1 + kz * s, co + ky * ky * c1, ky * kz * c1 - kx * s
-        r20, r21, r22 = kz * kx * c1 - ky * s, kz * ky * c1 + kx * s, co + kz * kz * c1
-        wx = px - (r00 * px + r01 * py + r02 * pz)  # o - Rot o: E_j's offset
-        wy = py - (r10 * px + r11 * py + r12 * pz)
-        wz = pz - (r20 * px + r21 * py + r22 * pz)
-        tx, ty, tz = (
-            m00 * wx + m01 * wy + m02 * wz + tx,
-            m10 * wx + m11 * wy + m12 * wz + ty,
-            m20 * wx + m21 * wy + m22 * wz + tz,
-        )
-        m00, m01, m02, m10, m11, m12, m20, m21, m22 = (
-            m00 * r00 + m01 * r10 + m02 * r20,
-            m00 * r01 + m01 * r11 + m02 * r21,
-            m00 * r02 + m01 * r12 + m02 * r22,
-            m10 * r00 + m11 * r10 + m12 * r20,
-            m10 * r01 + m11 * r11 + m12 * r21,
-            m10 * r02 + m11 * r12 + m12 * r22,
-            m20 * r00 + m21 * r10 + m22 * r20,
-            m20 * r01 + m21 * r11 + m22 * r21,
-            m20 * r02 + m21 * r12 + m22 * r22,
-        )
-    lx, ly, lz = c[i_link], c[i_link + 1], c[i_link + 2]
-    b00, b01, b02 = c[i_link + 3], c[i_link + 4], c[i_link + 5]
-    b10, b11, b12 = c[i_link + 6], c[i_link + 7], c[i_link + 8]
-    b20, b21, b22 = c[i_link + 9], c[i_link + 10], c[i_link + 11]
-    return (
-        m00 * lx + m01 * ly + m02 * lz + tx,
-        m10 * lx + m11 * ly + m12 * lz + ty,
-        m20 * lx + m21 * ly + m22 * lz + tz,
-        m00 * b00 + m01 * b10 + m02 * b20,
-        m00 * b01 + m01 * b11 + m02 * b21,
-        m00 * b02 + m01 * b12 + m02 * b22,
-        m10 * b00 + m11 * b10 + m12 * b20,
-        m10 * b01 + m11 * b11 + m12 * b21,
-        m10 * b02 + m11 * b12 + m12 * b22,
-        m20 * b00 + m21 * b10 + m22 * b20,
-        m20 * b01 + m21 * b11 + m22 * b21,
-        m20 * b02 + m21 * b12 + m22 * b22,
-    )
+        r = (  # Rodrigues
+            co + kx * kx * c1, kx * ky * c1 - kz * s, kx * kz * c1 + ky * s,
+            ky * kx * c1 + kz * s, co + ky * ky * c1, ky * kz * c1 - kx * s,
+            kz * kx * c1 - ky * s, kz * ky * c1 + kx * s, co + kz * kz * c1,
+        )  # fmt: skip
+        rx, ry, rz = _times(r, px, py, pz)
+        wx, wy, wz = _times(m, px - rx, py - ry, pz - rz)  # M (o - Rot o): E_j's offset, carried
+        tx, ty, tz = wx + tx, wy + ty, wz + tz
+        m = _product(m, r)
+    lx, ly, lz = _times(m, c[i_link], c[i_link + 1], c[i_link + 2])
+    link_rotation = (
+        c[i_link + 3], c[i_link + 4], c[i_link + 5],
+        c[i_link + 6], c[i_link + 7], c[i_link + 8],
+        c[i_link + 9], c[i_link + 10], c[i_link + 11],
+    )  # fmt: skip
+    return (lx + tx, ly + ty, lz + tz), _product(m, link_rotation)
 
 
 _link_frame = _compiled(_link_frame)
 
 
 def _contact_point(q, c):
-    """(the contact point in the world, the link's rotation rows): 3 + 9 floats at the joint angles q."""
+    """(the contact point in the world, the link's rotation rows as a 9-tuple) at the joint angles q."""
     dof = len(q)
     scratch = [0.0] * (3 * dof)
-    ox, oy, oz, r00, r01, r02, r10, r11, r12, r20, r21, r22 = _link_frame(q, c, scratch, scratch)
+    (ox, oy, oz), rotation = _link_frame(q, c, scratch, scratch)
     i_point = 7 * dof + 12
-    x, y, z = c[i_point], c[i_point + 1], c[i_point + 2]
-    return (
-        ox + r00 * x + r01 * y + r02 * z,
-        oy + r10 * x + r11 * y + r12 * z,
-        oz + r20 * x + r21 * y + r22 * z,
-        r00,
-        r01,
-        r02,
-        r10,
-        r11,
-        r12,
-        r20,
-        r21,
-        r22,
-    )
+    x, y, z = _times(rotation, c[i_point], c[i_point + 1], c[i_point + 2])
+    return (ox + x, oy + y, oz + z), rotation
 
 
 _contact_point = _compiled(_contact_point)
@@ -134,10 +118,10 @@ def _hand_period(q, qd, target_m, target_speed_m_s, c):
     floats) at the joint angles q and speeds qd, the hand's target and its speed given (bench.episode.hand)."""
     dof = len(q)
     origins, axes = [0.0] * (3 * dof), [0.0] * (3 * dof)
-    ox, oy, oz, r00, r01, r02, r10, r11, r12, r20, r21, r22 = _link_frame(q, c, origins, axes)
+    (ox, oy, oz), rotation = _link_frame(q, c, origins, axes)
     i_point = 7 * dof + 12
-    x, y, z = c[i_point], c[i_point + 1], c[i_point + 2]
-    px, py, pz = ox + r00 * x + r01 * y + r02 * z, oy + r10 * x + r11 * y + r12 * z, oz + r20 * x + r21 * y + r22 * z
+    x, y, z = _times(rotation, c[i_point], c[i_point + 1], c[i_point + 2])
+    px, py, pz = ox + x, oy + y, oz + z  # as _contact_point's p0, bit for bit
     vx = vy = vz = 0.0
     for j in range(dof):
         ax, ay, az = axes[3 * j], axes[3 * j + 1], axes[3 * j + 2]
@@ -152,14 +136,8 @@ def _hand_period(q, qd, target_m, target_speed_m_s, c):
     speed = vx * dx + vy * dy + vz * dz
     force = stiffness * (target_m - displacement) + damping * (target_speed_m_s - speed)  # bench.spec.hand's law
     force = min(max(force, 0.0), strength)
-    return (
-        force,
-        displacement,
-        speed,
-        r00 * dx + r10 * dy + r20 * dz,
-        r01 * dx + r11 * dy + r21 * dz,
-        r02 * dx + r12 * dy + r22 * dz,
-    )
+    lx, ly, lz = _times(_transposed(rotation), dx, dy, dz)  # R^T d0
+    return force, displacement, speed, lx, ly, lz
 
 
 _hand_period = _compiled(_hand_period)
@@ -196,9 +174,9 @@ class HandChain:
             float(strength_n),
         ]
         self._constants = np.array(constants) if COMPILED else constants  # an array for numba, a list for Python
-        px, py, pz, *rows = _contact_point(q_rad, self._constants)
-        self.origin_m = [px, py, pz]  # p0
-        self.direction = rotate((rows[0:3], rows[3:6], rows[6:9]), direction_local)  # d0 = R d (link frame)
+        point, rotation = _contact_point(q_rad, self._constants)
+        self.origin_m = list(point)  # p0
+        self.direction = rotate((rotation[0:3], rotation[3:6], rotation[6:9]), direction_local)  # d0 = R d
         i_origin = 7 * dof + 15
         self._constants[i_origin : i_origin + 6] = [*self.origin_m, *self.direction]
 
