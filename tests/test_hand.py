@@ -407,6 +407,21 @@ def test_the_hand_kernel_places_moves_and_turns_the_contact_point_as_the_chain_d
             assert force == hand_force_n(target, target_speed, displacement, speed, **LAW)  # the law, bit for bit
 
 
+def test_a_hand_push_loads_its_kernel_at_the_episodes_setup(monkeypatch):
+    """numba's import and the hand kernel's load (its compilation on a fresh checkout) happen when the episode is
+    built, not in the hands' first period; an episode without hands does not load it."""
+    from bench.episode import hand_kernel
+
+    loaded = []
+    monkeypatch.setattr(hand_kernel, "prepare", lambda kinematics: loaded.append(kinematics))
+    for name, expected in (("hand_mid_up_firm.yaml", 1), ("../idle.yaml", 0)):
+        scenario = load_scenario(HAND_DIR / name)
+        made = controllers.make("admittance", scenario.robot, None, scenario.sensor_profiles)
+        with Episode(scenario, made, seed=0):
+            assert len(loaded) == expected  # before any period ran
+        loaded.clear()
+
+
 _FALLBACK = """
 import sys
 sys.modules["numba"] = None  # no numba: the fallback, the same functions interpreted

@@ -388,19 +388,22 @@ def test_the_touch_threshold_sits_between_a_quarter_and_a_half_newton_fingertip(
 
 SKIN_SETUP_SCENARIO = """\
 name: skin_setup
-duration: 2.0
+duration: 2.6
 pushes:
   - {start: 0.2, duration: 0.6, peak: 30.0, location: 0.25, direction: left, contact_radius: 0.04}
   - {start: 0.5, duration: 0.6, peak: 30.0, location: 0.15, direction: up, contact_radius: 0.04}
-  - {start: 1.3, duration: 0.6, peak: 20.0, profile: hand, target_m: 0.03, location: 0.30, direction: right,
+  - {start: 1.2, duration: 0.5, peak: 30.0, location: 0.30, direction: down, contact_radius: 0.03}
+  - {start: 1.2, duration: 0.5, peak: 3.0, location: 0.10, direction: right, contact_radius: 0.04}
+  - {start: 1.9, duration: 0.6, peak: 20.0, profile: hand, target_m: 0.03, location: 0.30, direction: right,
      contact_radius: 0.03}
 """
 
 
 def test_an_episode_builds_what_its_skin_frames_need_at_setup(monkeypatch):
     """Every element set an episode's skin frames see is built at its setup (EITSkin.prepare), none in the loop:
-    firm 40 mm pushes alone and two at once, and a hand push; and the frames are a run's that builds each set on
-    first sight, bit for bit (the forward model's cache changes no output)."""
+    firm 40 mm pushes alone and two at once, a firm and a light push starting together (the light one's film
+    response is zero at first, so the firm one presses alone), and a hand push; and the frames are a run's that
+    builds each set on first sight, bit for bit (the forward model's cache changes no output)."""
     from pathlib import Path
 
     from bench.episode.run import simulate
@@ -419,10 +422,11 @@ def test_an_episode_builds_what_its_skin_frames_need_at_setup(monkeypatch):
 
     monkeypatch.setattr(SkinModel, "prepare", counted)
     solver.clear_support_cache()
+    before = solver.builds
     prepared = _SkinRecorder(ROBOT)
     assert simulate(scenario, prepared, seed=0).status == "ok"
-    assert len(prepared.frames) > 40
-    assert builds_at_setup and builds_at_setup[0] >= 4  # three sets (one and two pushes) and the hand's, at least
+    assert len(prepared.frames) > 60
+    assert len(builds_at_setup) == 1 and builds_at_setup[0] - before >= 7  # the sets and their patterns, at least
     assert solver.builds == builds_at_setup[0]  # nothing built after setup
 
     monkeypatch.setattr(SkinModel, "prepare", lambda self, patch_sets: None)
@@ -430,5 +434,5 @@ def test_an_episode_builds_what_its_skin_frames_need_at_setup(monkeypatch):
     before = solver.builds
     unprepared = _SkinRecorder(ROBOT)
     assert simulate(scenario, unprepared, seed=0).status == "ok"
-    assert solver.builds - before >= 4  # without it, the loop builds them on first sight
+    assert solver.builds - before >= 7  # without it, the loop builds them on first sight
     np.testing.assert_array_equal(np.array(unprepared.frames), np.array(prepared.frames))

@@ -59,6 +59,17 @@ def test_an_absolute_bound_is_judged_in_seconds():
     assert f"{worst}: 210.0 us (absolute bound 200.0 us) FAIL" in text.splitlines() and not ok
 
 
+def test_the_loops_first_skin_frame_is_bounded_and_a_set_no_setup_built_is_only_reported():
+    """The skin frame's bound holds the loop's worst frame (its first after setup, `fast-prepared`); a set no setup
+    built (`fast-cold`) is reported with what it is, and never fails the report."""
+    prepared, cold = "test_forward_frame_saturated[fast-prepared]", "test_forward_frame_saturated[fast-cold]"
+    text, ok = ratio_report(bench_json({prepared: 210.0, cold: 830.0}))
+    lines = dict(line.split(": ", 1) for line in text.splitlines() if ": " in line)
+    assert lines[prepared] == "210.0 us (absolute bound 200.0 us) FAIL" and not ok
+    assert lines[cold] == "830.0 us (a set no setup built: the build EITSkin.prepare moves into setup; no bound)"
+    assert ratio_report(bench_json({prepared: 115.0, cold: 830.0}))[1] is True
+
+
 def test_the_whole_run_and_the_writer_are_judged_at_most_their_bounds():
     results = bench_json({"test_plain_step_baseline": 30.0 * PERIODS_PER_ROUND, "test_whole_run": 1e6})
     results["benchmarks"][1]["extra_info"] = {"ratio": 1.12}

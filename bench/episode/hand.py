@@ -4,9 +4,9 @@ The law and its defaults are bench.spec.hand's. At the first control sample of t
 point p0 and the force direction d0 (the push's direction in the world then, tilt and shear included) are fixed;
 every period after, the contact point's displacement and speed along d0 give the hand's force (a zero-order hold
 over the period's physics steps), all in one call from the joint angles and speeds (bench.episode.hand_kernel:
-the chain's frames, not a PyBullet query). The force is applied along d0 in the world: its link-frame direction is
-re-derived each period from the link's rotation at the sample (within a period the link turns by at most its
-speed x 10 ms, a few hundredths of a radian).
+the chain's frames, not a PyBullet query; the law computed there too). The force is applied along d0 in the
+world: its link-frame direction is re-derived each period from the link's rotation at the sample (within a
+period the link turns by at most its speed x 10 ms, a few hundredths of a radian).
 """
 
 from __future__ import annotations
@@ -51,7 +51,7 @@ class HandPush:
     def start(self, kinematics, point_local: list[float], direction_local: list[float], q_rad: tuple) -> None:
         """Fix p0 and d0 at the hand's first sample: the contact point and the push's direction at the pose q_rad
         (the contact's link-frame point and direction, on the chain's frames)."""
-        from bench.episode.hand_kernel import HandChain  # on use: it imports numba (~0.1-0.4 s), for hands only
+        from bench.episode.hand_kernel import HandChain  # imported at the task's setup already (it imports numba)
 
         self.chain = HandChain(
             kinematics,

@@ -143,6 +143,25 @@ def _hand_period(q, qd, target_m, target_speed_m_s, c):
 _hand_period = _compiled(_hand_period)
 
 
+def _check_serial(kinematics) -> None:
+    """ValueError unless joint j is carried by joints 0 .. j - 1 and the link by all (the chains this kernel
+    composes)."""
+    dof = len(kinematics.q0)
+    if kinematics.joint_movers != [list(range(j)) for j in range(dof)] or kinematics.link_movers != list(range(dof)):
+        raise ValueError("a hand push needs a serial chain: joint j carried by joints 0 .. j - 1, the link by all")
+
+
+def prepare(kinematics) -> None:
+    """At a hand push's setup: check its chain and load the kernel for its number of joints (compiled on a fresh
+    checkout, ~0.7 s, else loaded from numba's cache, ~0.2 s), so that the hand's first period pays neither."""
+    _check_serial(kinematics)
+    dof = len(kinematics.q0)
+    zeros, size = (0.0,) * dof, 7 * dof + 24
+    constants = np.zeros(size) if COMPILED else [0.0] * size
+    _contact_point(zeros, constants)
+    _hand_period(zeros, zeros, 0.0, 0.0, constants)
+
+
 class HandChain:
     """One hand's constants for its period (module docstring), p0 and d0 fixed at its first sample."""
 
@@ -157,10 +176,8 @@ class HandChain:
         damping_ns_m: float,
         strength_n: float,
     ):
+        _check_serial(kinematics)
         dof = len(kinematics.q0)
-        serial = [list(range(j)) for j in range(dof)]
-        if kinematics.joint_movers != serial or kinematics.link_movers != list(range(dof)):
-            raise ValueError("a hand push needs a serial chain: joint j carried by joints 0 .. j - 1, the link by all")
         constants = [
             *kinematics.q0.tolist(),
             *kinematics.axes0.ravel().tolist(),

@@ -11,6 +11,7 @@ for every sample after the fact, all samples at once, from the recorded poses an
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -28,6 +29,8 @@ from bench.sim.trace import Trace, push_trace_columns
 from bench.sim.world import ContactGeometry, World
 from bench.spec.pushes import force_magnitude
 from bench.util.constants import PHYSICS_RATE_HZ, SATURATED_SAMPLES, SATURATION_SHARE
+
+MAX_PREPARED_GROUP = 4  # pushes pressing together whose every part the skin builds at setup (15 sets at most)
 
 # The per-joint column groups of a push trace: key -> the first joint's column.
 JOINT_GROUPS = (
@@ -149,6 +152,10 @@ class PushTask(Task):
         self._levers = self._lever_bounds()
         if self.skin is not None:
             self.skin.prepare(self._skin_patch_sets())
+        if self.hands:  # numba's import and the hand kernel's load: at setup, not in the hands' first period
+            from bench.episode.hand_kernel import prepare
+
+            prepare(self.world.kinematics)
 
     def _allocate_trace(self, n_pushes: int) -> None:
         """The trace over one matrix, a row per sample, written by contiguous column groups."""
@@ -233,16 +240,21 @@ class PushTask(Task):
         return [patch for _, patch in self._patches]
 
     def _skin_patch_sets(self) -> list[list[Patch]]:
-        """The sets of patches the skin's frames may see, one per distinct set of pushes with a force at some
-        period's first step (a hand's always counts), for the skin to build ahead (EITSkin.prepare)."""
+        """The sets of patches the skin's frames may see, for the skin to build ahead (EITSkin.prepare): per
+        distinct group of pushes with a force at some period's first step (a hand's always counts), the group and
+        each part of it (a push whose film response is still zero, or a hand that lets go, leaves the others
+        pressing); a group of more than MAX_PREPARED_GROUP pushes, itself and each push alone."""
         seen: dict[tuple[int, ...], None] = {}
         for k, acting in enumerate(self._acting):
             step = k * self.substeps
             pressing = tuple(
                 i for i in acting if self._normal[i] > 0.0 and (i in self.hands or self.pushes[i].at(step) != 0.0)
             )
-            if pressing:
-                seen[pressing] = None
+            if len(pressing) <= MAX_PREPARED_GROUP:
+                sizes = range(1, len(pressing) + 1)
+                seen.update(dict.fromkeys(part for size in sizes for part in itertools.combinations(pressing, size)))
+            else:
+                seen.update(dict.fromkeys([pressing, *((i,) for i in pressing)]))
         return [[self._patch_site(i).patch(1.0) for i in pressing] for pressing in seen]
 
     def _patch_site(self, i: int) -> PatchSite:

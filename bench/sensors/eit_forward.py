@@ -411,7 +411,7 @@ class FastSolver:
 
     Cost (this machine, shared, median of many calls; benchmarks/test_speed.py): a fingertip ~0.05 ms (exact path);
     three saturated 40 mm contacts see docs/speed.md, against 1.5-2 ms for the exact update. What depends only on
-    the element set (the split into O and C, G[O, O]^-1, index maps) is kept in a small LRU cache, and with it,
+    the element set (the split into O and C, G[O, O]^-1, index maps) is kept in an LRU cache, and with it,
     per pattern of uniform nodes, the Sigma_g blocks and the no-touch Schur term; every cached item is a function
     of its key, so the cache changes no output bit. Building them is most of a frame that sees an element set
     first (~0.8 ms for three 40 mm contacts, against ~0.11 ms warm), so an episode builds its pushes' sets at
@@ -455,17 +455,17 @@ class FastSolver:
         self._degree = np.bincount(self._elements.reshape(-1), minlength=n)  # elements per node
         self._interfaces: OrderedDict[bytes, _Interface | _Small] = OrderedDict()
         self._supports: OrderedDict[bytes, _Support] = OrderedDict()
-        self._capacity = self.SUPPORT_CACHE_SIZE  # element sets kept; `prepare` raises it to what it was given
-        self.builds = 0  # element-set data built (interface or exact gathers): a cold frame's work, counted
+        self._capacity = self.SUPPORT_CACHE_SIZE  # element sets kept; `prepare` raises it above what it was given
+        self.builds = 0  # data built for an element set (interface, exact gathers) or a pattern: a cold frame's work
 
     def prepare(self, touches: list[tuple[np.ndarray, np.ndarray]], *, exact: bool = False) -> None:
         """Build ahead what `delta_v` (and `delta_v_exact`) need for these (elements, conductivity) touches, each
         as one frame would give it, and keep them all (the cache grows to hold them): a frame that then sees one
         of these element sets, with the same pattern of equal conductivities, takes the warm path. What a touch
         needs depends on its element set, so the build (~0.8 ms for three 40 mm contacts) moves from an
-        episode's first frame of a push to its setup, once per push site. Outputs do not change (the cache
-        changes no bit). `exact`: for `delta_v_exact`'s frames."""
-        self._capacity = max(self.SUPPORT_CACHE_SIZE, len(touches))
+        episode's first frame of a group of pushes to its setup. The cache keeps SUPPORT_CACHE_SIZE more, for sets
+        no setup foresaw. Outputs do not change (the cache changes no bit). `exact`: for `delta_v_exact`'s frames."""
+        self._capacity = len(touches) + self.SUPPORT_CACHE_SIZE
         solve = self.delta_v_exact if exact else self.delta_v
         for elements, conductivity in touches:
             solve(elements, conductivity)

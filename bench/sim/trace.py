@@ -130,9 +130,10 @@ def csv_rows(matrix: np.ndarray) -> str:
     # Each distinct value's text and a comma, right-aligned in CSV_WIDTH + 1 bytes (the format writes no space).
     numbers = distinct.view(np.float64).tolist()
     cell = CSV_WIDTH + 1
-    texts = np.frombuffer((_CSV_CELL * len(numbers) % tuple(numbers)).encode("ascii"), dtype=f"S{cell}")
-    if texts.size != len(numbers):
-        raise AssertionError(f"a value's text is wider than {CSV_WIDTH} characters")  # CSV_WIDTH is the widest
+    encoded = (_CSV_CELL * len(numbers) % tuple(numbers)).encode("ascii")
+    if len(encoded) != cell * len(numbers):  # CSV_WIDTH is the widest text of a double: never
+        raise AssertionError(f"a value's text is wider than {CSV_WIDTH} characters")
+    texts = np.frombuffer(encoded, dtype=f"S{cell}")
     # Laid out a block of rows at a time: the padded cells of a block stay in the cache (and in memory the
     # allocator reuses; one padded matrix of a whole trace, ~28 MB, cost page faults each time, ~3x the block's).
     blocks = []
