@@ -8,11 +8,14 @@ a white torque-acceleration term for how fast a human push can change (a control
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-from filterpy.common import Q_discrete_white_noise
-from filterpy.kalman import KalmanFilter
 
 from bench.spec.sensors import TorqueSensorProfile
+
+if TYPE_CHECKING:
+    from filterpy.kalman import KalmanFilter
 
 R_FLOOR_NM2 = 1e-6  # (1 mN m)^2: keeps R > 0 for the `ideal` profile
 MIN_JERK_PEAK_ACCEL = 10.0 * 3.0**0.5 / 3.0  # a minimum-jerk rise by A over T peaks at this x A / T^2 (5.77)
@@ -34,6 +37,10 @@ def torque_kalman_filter(
     profile: TorqueSensorProfile, dof: int, dt_s: float, torque_accel_std_nm_s2: float
 ) -> KalmanFilter:
     """A filterpy KalmanFilter over [tau_1..tau_n, tau_dot_1..tau_dot_n], measuring the torques."""
+    # on use: filterpy imports scipy.stats (~0.3 s), which a process building no filter (the CLI) need not pay
+    from filterpy.common import Q_discrete_white_noise
+    from filterpy.kalman import KalmanFilter
+
     kf = KalmanFilter(dim_x=2 * dof, dim_z=dof)
     eye = np.eye(dof)
     kf.F = np.block([[eye, dt_s * eye], [np.zeros((dof, dof)), eye]])
