@@ -6,7 +6,7 @@ operations in Python around it: ~8 us, 17% of an `admittance` period against iss
 link's frame comes from the chain's product of exponentials at the reference pose instead (bench.sim.kinematics;
 Lynch and Park, Modern Robotics, 2017, eq. 4.14), the contact point's velocity is sum_j qd_j a_j x (p - o_j), and
 the force is bench.spec.hand's law, all in plain float arithmetic that numba compiles (`cache=True`: compiled once
-per checkout, then loaded). Without numba the same functions run in Python (slower, ~10 us a period; the same
+per checkout, then loaded). Without numba the same functions run in Python (slower, ~7.7 us a call; the same
 values: a test holds the two to the same bits).
 
 The chain's constants are one flat sequence (`hand_constants`): the reference pose q0 (dof), each joint's axis and
