@@ -39,9 +39,7 @@ class HandPush:
         self.stiffness_n_m = push.stiffness_n_m
         self.damping_ns_m = push.damping_ns_m
         self.strength_n = push.peak
-        self.origin_m: list[float] | None = None  # p0, world
-        self.direction: list[float] | None = None  # d0, world unit vector
-        self.chain: HandChain | None = None  # its period's constants, from its first sample on (start)
+        self.chain: HandChain | None = None  # its period's constants, p0 and d0, from its first sample on (start)
         # the target's path at the samples t_k = k / rate of the periods it acts in, laid out once
         self._path = {k: minimum_jerk(k / rate_hz - self.start_s, self.move_s, self.distance_m) for k in periods}
         self.first_period = periods.start
@@ -62,7 +60,16 @@ class HandPush:
             damping_ns_m=self.damping_ns_m,
             strength_n=self.strength_n,
         )
-        self.origin_m, self.direction = self.chain.origin_m, self.chain.direction
+
+    @property
+    def origin_m(self) -> list[float] | None:
+        """p0, world (None before the hand's first sample)."""
+        return None if self.chain is None else self.chain.origin_m
+
+    @property
+    def direction(self) -> list[float] | None:
+        """d0, a world unit vector (None before the hand's first sample)."""
+        return None if self.chain is None else self.chain.direction
 
     def sample(self, k: int, q_rad: tuple, qdot_rad_s: tuple) -> tuple[float, list[float]]:
         """The hand's force for period k (the next after the last sampled) at the joint angles and speeds now, kept

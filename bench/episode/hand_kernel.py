@@ -9,10 +9,10 @@ the force is bench.spec.hand's law, all in plain float arithmetic that numba com
 per checkout, then loaded). Without numba the same functions run in Python (slower, ~7.7 us a call; the same
 values: a test holds the two to the same bits).
 
-The chain's constants are one flat sequence (`hand_constants`): the reference pose q0 (dof), each joint's axis and
+The chain's constants are one flat sequence (`HandChain`): the reference pose q0 (dof), each joint's axis and
 origin there (3 dof each), the link's origin (3) and rotation rows (9) there, the contact point in the link frame
 (3), the hand's p0 and d0 in the world (3 each), its stiffness, damping and strength. Serial chains only: joint j is
-carried by joints 0 .. j - 1 and the link by all (the bench's arms; `hand_constants` checks it).
+carried by joints 0 .. j - 1 and the link by all (the bench's arms; `_check_serial` checks it).
 """
 
 from __future__ import annotations
@@ -100,11 +100,11 @@ def _link_frame(q, c, origins, axes):
 _link_frame = _compiled(_link_frame)
 
 
-def _contact_point(q, c):
-    """(the contact point in the world, the link's rotation rows as a 9-tuple) at the joint angles q."""
+def _contact_point(q, c, origins, axes):
+    """(the contact point in the world, the link's rotation rows as a 9-tuple) at the joint angles q; each joint's
+    origin and axis written into `origins` and `axes` (_link_frame)."""
     dof = len(q)
-    scratch = [0.0] * (3 * dof)
-    (ox, oy, oz), rotation = _link_frame(q, c, scratch, scratch)
+    (ox, oy, oz), rotation = _link_frame(q, c, origins, axes)
     i_point = 7 * dof + 12
     x, y, z = _times(rotation, c[i_point], c[i_point + 1], c[i_point + 2])
     return (ox + x, oy + y, oz + z), rotation
@@ -118,10 +118,8 @@ def _hand_period(q, qd, target_m, target_speed_m_s, c):
     floats) at the joint angles q and speeds qd, the hand's target and its speed given (bench.episode.hand)."""
     dof = len(q)
     origins, axes = [0.0] * (3 * dof), [0.0] * (3 * dof)
-    (ox, oy, oz), rotation = _link_frame(q, c, origins, axes)
+    (px, py, pz), rotation = _contact_point(q, c, origins, axes)  # as p0 was found: no displacement at p0
     i_point = 7 * dof + 12
-    x, y, z = _times(rotation, c[i_point], c[i_point + 1], c[i_point + 2])
-    px, py, pz = ox + x, oy + y, oz + z  # as _contact_point's p0, bit for bit
     vx = vy = vz = 0.0
     for j in range(dof):
         ax, ay, az = axes[3 * j], axes[3 * j + 1], axes[3 * j + 2]
@@ -158,8 +156,7 @@ def prepare(kinematics) -> None:
     dof = len(kinematics.q0)
     zeros, size = (0.0,) * dof, 7 * dof + 24
     constants = np.zeros(size) if COMPILED else [0.0] * size
-    _contact_point(zeros, constants)
-    _hand_period(zeros, zeros, 0.0, 0.0, constants)
+    _hand_period(zeros, zeros, 0.0, 0.0, constants)  # _contact_point with it
 
 
 class HandChain:
@@ -191,7 +188,8 @@ class HandChain:
             float(strength_n),
         ]
         self._constants = np.array(constants) if COMPILED else constants  # an array for numba, a list for Python
-        point, rotation = _contact_point(q_rad, self._constants)
+        scratch = [0.0] * (3 * dof)
+        point, rotation = _contact_point(q_rad, self._constants, scratch, scratch)
         self.origin_m = list(point)  # p0
         self.direction = rotate((rotation[0:3], rotation[3:6], rotation[6:9]), direction_local)  # d0 = R d
         i_origin = 7 * dof + 15

@@ -85,8 +85,8 @@ def bench_scenario(robot_name: str = "jaco2dof", *, hand: bool = False) -> Loade
 
 @functools.cache
 def _hand_recording(controller: str) -> HandRecording:
-    """The benchmark's hand episode with this controller, recorded once per process: the hand period's, the hand
-    floor's and the replay's benchmarks replay the same episode (a replay copies what it changes)."""
+    """The benchmark's hand episode with this controller, recorded once per process: every replay benchmark of
+    the process replays the same episode (a replay copies what it changes)."""
     return record_hand_episode(bench_scenario(hand=True), controller)[0]
 
 
@@ -98,7 +98,7 @@ class ControlPeriodBench:
         self.scenario = bench_scenario(hand=hand or replay)
         self.controller_name = controller
         prepare_for(self.scenario, controllers.get(controller))  # e.g. the skin model, outside the timing
-        # with `replay`, the hand episode's forces and contacts replayed, no hand computed (bench.testing.hand_replay);
+        # with `replay`, the hand episode's forces and contacts replayed, no hand computed (bench.testing.hand_replay)
         recording = _hand_recording(controller) if replay else None
         self._task_class = None if recording is None else replay_task(recording)
         self._new_episode()
